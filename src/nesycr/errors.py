@@ -1,0 +1,85 @@
+"""The project's one exception hierarchy.
+
+Every error says what was wrong, where, and what to do. Layers raise the most specific
+subclass; callers that must record a failure (the bench, the sandbox) catch `NesycrError`.
+"""
+
+from __future__ import annotations
+
+
+class NesycrError(Exception):
+    """Base of every error the project raises on purpose."""
+
+
+class ParseError(NesycrError):
+    """Text that does not parse: names the source, line and column and quotes the text."""
+
+    def __init__(self, message: str, *, text: str = "", line: int = 0, column: int = 0, source: str = "") -> None:
+        self.reason = message
+        self.text = text
+        self.line = line
+        self.column = column
+        self.source = source
+        where = f"{source or '<text>'}:{line}:{column}" if line else (source or "<text>")
+        quoted = f"\n    {text!r}" if text else ""
+        super().__init__(f"{where}: {message}{quoted}")
+
+
+class SymbolicError(NesycrError):
+    """An invalid symbolic value: bad name, unknown predicate, wrong arity, unbound variable."""
+
+
+class UnknownPredicateError(SymbolicError):
+    """An atom names a predicate that is not in the predicate set."""
+
+
+class ArityError(SymbolicError):
+    """An atom has the wrong number of arguments for its predicate."""
+
+
+class PatchError(NesycrError):
+    """A SEARCH/REPLACE patch that does not parse or does not apply to the procedure."""
+
+
+class ConfigError(NesycrError):
+    """An episode configuration or settings file that does not validate."""
+
+
+class EnvError(NesycrError):
+    """A failure inside the simulated world."""
+
+
+class EmbodimentError(EnvError):
+    """A primitive called on the wrong end effector (finger call on suction, or the reverse)."""
+
+
+class MotionError(EnvError):
+    """A motion that cannot be done: unreachable, blocked, or an unknown object."""
+
+
+class UnknownObjectError(EnvError):
+    """A name that is not an object of the scene."""
+
+
+class ReasonerError(NesycrError):
+    """A reasoner stage that could not produce a usable answer."""
+
+
+class ReplayMissError(ReasonerError):
+    """Replay mode met a request that is not in the cache."""
+
+
+class PolicyError(NesycrError):
+    """Generated code that was refused by the static check or failed while running."""
+
+
+class PolicyRejected(PolicyError):
+    """The static check refused the program before it ran."""
+
+
+class PolicyTimeout(PolicyError):
+    """The program ran past its CPU-time or wall-clock limit."""
+
+
+class BenchError(NesycrError):
+    """A benchmark run that cannot proceed (bad run folder, mismatched resume)."""

@@ -1,0 +1,1 @@
+"""reasoning layer: the neural side of NeSyCR behind one protocol."""

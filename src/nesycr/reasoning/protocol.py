@@ -1,0 +1,178 @@
+"""The reasoner protocol: one method per pipeline stage that needs commonsense.
+
+NeSyCR's neural half is whatever implements this protocol: the offline reasoner (the
+default, deterministic, no network) or a VLM behind an OpenAI-compatible endpoint. The
+pipeline passes everything a stage may look at in one frozen request; a reasoner takes
+what it can use (the VLM the images, the offline reasoner the symbolic states) and never
+reaches around the request for more.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Protocol, runtime_checkable
+
+from nesycr.embodiment import Embodiment
+from nesycr.symbolic.atoms import Atom, Literal, State
+from nesycr.symbolic.operators import Operator
+from nesycr.symbolic.patch import Patch
+from nesycr.symbolic.predicates import PredicateSet
+
+
+@dataclass(frozen=True)
+class Image:
+    """One rendered view, as PNG bytes, with the caption a VLM sees beside it."""
+
+    caption: str
+    png: bytes = field(repr=False)
+
+
+@dataclass(frozen=True)
+class TransitionRequest:
+    """Name the action that turned `before` into `after` (symbolic dynamics reconstruction)."""
+
+    index: int
+    instruction: str
+    objects: tuple[str, ...]
+    predicates: PredicateSet
+    before: State
+    after: State
+    images: tuple[Image, ...] = ()
+    feedback: str = ""
+    """Why the previous answer for this transition was refused; empty on the first try."""
+
+    @property
+    def added(self) -> frozenset[Atom]:
+        return self.after - self.before
+
+    @property
+    def removed(self) -> frozenset[Atom]:
+        return self.before - self.after
+
+
+@dataclass(frozen=True)
+class ObservationRequest:
+    """Translate a scene into a symbolic state over the given predicates and objects.
+
+    `reference_state` is the simulator observer's state where the pipeline runs with the
+    privileged observer (as the paper's benchmark does); a VLM reasoner may ignore it.
+    """
+
+    purpose: str
+    instruction: str
+    objects: tuple[str, ...]
+    predicates: PredicateSet
+    images: tuple[Image, ...] = ()
+    reference_state: State | None = None
+    context: str = ""
+    feedback: str = ""
+
+
+@dataclass(frozen=True)
+class GoalRequest:
+    """Propose the goal literals of a demonstrated task, or keep the default (return None)."""
+
+    instruction: str
+    objects: tuple[str, ...]
+    predicates: PredicateSet
+    states: tuple[State, ...]
+    operators: tuple[Operator, ...]
+    default_goal: tuple[Literal, ...]
+
+
+@dataclass(frozen=True)
+class PatchAttempt:
+    """A previous proposal for the same adaptation and what became of it."""
+
+    patch: Patch | None
+    verdict: str
+
+
+@dataclass(frozen=True)
+class PatchRequest:
+    """Repair the procedure at its first inconsistent action (counterfactual exploration)."""
+
+    instruction: str
+    objects: tuple[str, ...]
+    predicates: PredicateSet
+    embodiment: Embodiment
+    executed: tuple[Operator, ...]
+    failing: Operator | None
+    remaining: tuple[Operator, ...]
+    state: State
+    violated: tuple[Literal, ...]
+    goal: tuple[Literal, ...]
+    unmet_goal: tuple[Literal, ...]
+    demonstration: tuple[Operator, ...] = ()
+    """The demonstrated operators, as a source of action kinds the reasoner may reuse."""
+    history: tuple[PatchAttempt, ...] = ()
+    images: tuple[Image, ...] = ()
+
+
+@dataclass(frozen=True)
+class CodeRequest:
+    """Write one Python program for the adapted procedure against the target's primitive API."""
+
+    instruction: str
+    objects: tuple[str, ...]
+    embodiment: Embodiment
+    procedure: tuple[Operator, ...]
+    api_reference: str
+    feedback: str = ""
+
+
+@dataclass(frozen=True)
+class StageUsage:
+    """What one stage cost: calls, tokens, seconds, and re-asks after unparsable answers."""
+
+    calls: int = 0
+    input_tokens: int = 0
+    output_tokens: int = 0
+    seconds: float = 0.0
+    reasks: int = 0
+    failures: int = 0
+
+    def __add__(self, other: StageUsage) -> StageUsage:
+        return StageUsage(
+            self.calls + other.calls,
+            self.input_tokens + other.input_tokens,
+            self.output_tokens + other.output_tokens,
+            self.seconds + other.seconds,
+            self.reasks + other.reasks,
+            self.failures + other.failures,
+        )
+
+
+@runtime_checkable
+class Reasoner(Protocol):
+    """The neural side of NeSyCR, one method per stage.
+
+    A stage that cannot produce a usable answer raises `nesycr.errors.ReasonerError`
+    with the reason; the pipeline records it and, where the algorithm allows, retries.
+    """
+
+    name: str
+
+    def label_transition(self, request: TransitionRequest) -> Operator: ...
+
+    def translate_observation(self, request: ObservationRequest) -> State: ...
+
+    def propose_goal(self, request: GoalRequest) -> tuple[Literal, ...] | None: ...
+
+    def propose_patch(self, request: PatchRequest) -> Patch: ...
+
+    def write_code(self, request: CodeRequest) -> str: ...
+
+    def usage(self) -> Mapping[str, StageUsage]:
+        """Cumulative usage per stage name since the reasoner was made."""
+        ...
+
+
+STAGES: Sequence[str] = (
+    "label_transition",
+    "translate_observation",
+    "propose_goal",
+    "propose_patch",
+    "write_code",
+)

@@ -1,0 +1,194 @@
+"""Forward execution with precondition checks (the paper's Algorithm 1) and rollouts."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+
+from nesycr.errors import SymbolicError
+from nesycr.symbolic.atoms import Atom, Condition, Forall, Literal, State, objects_of
+from nesycr.symbolic.operators import Operator
+
+UNIVERSAL_TYPES = frozenset({"thing", "object"})
+
+
+@dataclass(frozen=True)
+class Typing:
+    """Which objects a `forall` ranges over.
+
+    The universe of a check is the objects named in the state and the operator, plus
+    `objects`; a type in `types` ranges over its members that are in that universe, and
+    `thing`/`object` over the whole universe. Any other type is an error, never vacuous.
+    """
+
+    types: Mapping[str, frozenset[str]] = field(default_factory=dict)
+    objects: frozenset[str] = frozenset()
+
+    def members(self, type_name: str, universe: frozenset[str]) -> frozenset[str]:
+        if type_name in self.types:
+            return frozenset(self.types[type_name]) & universe
+        if type_name in UNIVERSAL_TYPES:
+            return universe
+        known = ", ".join(sorted({*self.types, *UNIVERSAL_TYPES}))
+        raise SymbolicError(f"forall over unknown type {type_name!r} (known types: {known})")
+
+
+DEFAULT_TYPING = Typing()
+
+
+def ground_conditions(
+    conditions: Iterable[Condition],
+    state: State,
+    typing: Typing = DEFAULT_TYPING,
+    extra_objects: Iterable[str] = (),
+) -> tuple[Literal, ...]:
+    """The conditions as ground literals, each forall expanded over the current universe."""
+    conditions = tuple(conditions)
+    if not any(isinstance(c, Forall) for c in conditions):
+        return conditions  # type: ignore[return-value]
+    universe = objects_of(state) | typing.objects | frozenset(extra_objects)
+    out: list[Literal] = []
+    for c in conditions:
+        if isinstance(c, Forall):
+            out.extend(c.expand(typing.members(c.type_name, universe)))
+        else:
+            out.append(c)
+    return tuple(out)
+
+
+def violations(
+    state: State,
+    conditions: Sequence[Condition],
+    typing: Typing = DEFAULT_TYPING,
+    extra_objects: Iterable[str] = (),
+) -> tuple[Literal, ...]:
+    """The ground literals among `conditions` that do not hold in `state`, in order, once each."""
+    seen: set[Literal] = set()
+    out: list[Literal] = []
+    for lit in ground_conditions(conditions, state, typing, extra_objects):
+        if lit not in seen and (lit.atom in state) != lit.positive:
+            seen.add(lit)
+            out.append(lit)
+    return tuple(out)
+
+
+def unmet_preconditions(state: State, operator: Operator, typing: Typing = DEFAULT_TYPING) -> tuple[Literal, ...]:
+    """pre(a) \\ s of Algorithm 1, with negative literals and foralls."""
+    if (
+        not operator.quantified_preconditions
+        and operator.positive_preconditions <= state
+        and operator.negative_preconditions.isdisjoint(state)
+    ):
+        return ()
+    return violations(state, operator.preconditions, typing, operator.objects)
+
+
+def apply_effects(state: State, operator: Operator) -> State:
+    """(s \\ del(a)) ∪ add(a), with no precondition check."""
+    return (state - operator.delete) | operator.add
+
+
+def execute(
+    state: State, operator: Operator, typing: Typing = DEFAULT_TYPING
+) -> tuple[State | None, tuple[Literal, ...]]:
+    """SYMBOLICEXECUTE: (successor, ()) when the preconditions hold, else (None, violated)."""
+    violated = unmet_preconditions(state, operator, typing)
+    if violated:
+        return None, violated
+    return apply_effects(state, operator), ()
+
+
+@dataclass(frozen=True)
+class Verification:
+    """SYMBOLICVERIFY's answer: PASS with the successor state, or FAIL with the violated literals."""
+
+    passed: bool
+    state: State | None
+    violated: tuple[Literal, ...] = ()
+
+    def __bool__(self) -> bool:
+        return self.passed
+
+
+def verify(state: State, operator: Operator, typing: Typing = DEFAULT_TYPING) -> Verification:
+    successor, violated = execute(state, operator, typing)
+    if successor is None:
+        return Verification(False, None, violated)
+    return Verification(True, successor, ())
+
+
+@dataclass(frozen=True)
+class Rollout:
+    """A procedure run forward from a state until it ends or an action's preconditions fail."""
+
+    initial: State
+    procedure: tuple[Operator, ...]
+    states: tuple[State, ...]
+    failed_index: int | None
+    violated: tuple[Literal, ...]
+    goal: tuple[Condition, ...]
+    unmet_goal: tuple[Literal, ...]
+
+    @property
+    def executed(self) -> tuple[Operator, ...]:
+        end = len(self.procedure) if self.failed_index is None else self.failed_index
+        return self.procedure[:end]
+
+    @property
+    def failed(self) -> Operator | None:
+        return None if self.failed_index is None else self.procedure[self.failed_index]
+
+    @property
+    def remaining(self) -> tuple[Operator, ...]:
+        return () if self.failed_index is None else self.procedure[self.failed_index + 1 :]
+
+    @property
+    def state(self) -> State:
+        """The state reached: after the whole procedure, or just before the failing action."""
+        return self.states[-1]
+
+    @property
+    def valid(self) -> bool:
+        """Every action's preconditions held in turn."""
+        return self.failed_index is None
+
+    @property
+    def goal_satisfied(self) -> bool:
+        return self.valid and not self.unmet_goal
+
+    @property
+    def success(self) -> bool:
+        return self.valid and self.goal_satisfied
+
+
+def rollout(
+    state: State,
+    procedure: Sequence[Operator],
+    goal: Sequence[Condition] = (),
+    typing: Typing = DEFAULT_TYPING,
+) -> Rollout:
+    """Execute `procedure` from `state`, stopping at the first action whose preconditions fail.
+
+    The goal is checked in the state reached; on a failed rollout `unmet_goal` still says which
+    goal literals do not hold there, which helps a reasoner see how far it is from done.
+    """
+    procedure = tuple(procedure)
+    states: list[State] = [state]
+    current = state
+    failed_index: int | None = None
+    violated: tuple[Literal, ...] = ()
+    for i, op in enumerate(procedure):
+        violated = unmet_preconditions(current, op, typing)
+        if violated:
+            failed_index = i
+            break
+        current = (current - op.delete) | op.add
+        states.append(current)
+    goal = tuple(goal)
+    unmet = violations(current, goal, typing) if goal else ()
+    return Rollout(state, procedure, tuple(states), failed_index, violated, goal, unmet)
+
+
+def state_difference(before: State, after: State) -> tuple[frozenset[Atom], frozenset[Atom]]:
+    """(added, removed) atoms from `before` to `after`."""
+    return after - before, before - after
