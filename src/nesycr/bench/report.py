@@ -1,0 +1,162 @@
+"""Reports in the paper's layout: rows are the domain-factor categories, columns the complexity
+levels, and each cell gives SR, GC and PD; several runs stand one beside another."""
+
+from __future__ import annotations
+
+import csv
+import io
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from nesycr.bench.categories import CATEGORIES, DENSITIES, DENSITY_LABEL, category_of
+from nesycr.bench.metrics import Metrics, compute_metrics
+from nesycr.bench.results import EpisodeResult, read_results
+from nesycr.errors import BenchError
+
+TIME_KEYS = ("reasoner", "symbolic", "simulation")
+
+
+@dataclass(frozen=True)
+class RunSummary:
+    label: str
+    results: tuple[EpisodeResult, ...]
+
+    def cell(self, category: str, density: str) -> Metrics:
+        return compute_metrics(
+            [r for r in self.results if r.axis and category_of(r.axis) == category and r.density == density]
+        )
+
+    def row_total(self, category: str) -> Metrics:
+        return compute_metrics([r for r in self.results if r.axis and category_of(r.axis) == category])
+
+    @property
+    def total(self) -> Metrics:
+        return compute_metrics(self.results)
+
+    def mean_seconds(self) -> dict[str, float]:
+        n = max(len(self.results), 1)
+        return {k: sum(r.timings.get(k, 0.0) for r in self.results) / n for k in (*TIME_KEYS, "total")}
+
+
+def load_run(path: Path, label: str | None = None) -> RunSummary:
+    results_file = path / "results.jsonl" if path.is_dir() else path
+    if not results_file.exists():
+        raise BenchError(f"no results at {results_file}: pass a run folder written by `nesycr bench`")
+    results, _ = read_results(results_file)
+    return RunSummary(label or (path.name if path.is_dir() else path.stem), tuple(results))
+
+
+def markdown_table(runs: Sequence[RunSummary]) -> str:
+    header = ["Category", "Run"]
+    for d in DENSITIES:
+        header += [f"{DENSITY_LABEL[d]} SR", f"{DENSITY_LABEL[d]} GC", f"{DENSITY_LABEL[d]} PD"]
+    header += ["n"]
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    for category in CATEGORIES:
+        for run in runs:
+            row = [category, run.label]
+            for d in DENSITIES:
+                m = run.cell(category, d)
+                row += [m.sr.percent(), m.gc.percent(), m.pd.percent()]
+            row.append(str(run.row_total(category).n))
+            lines.append("| " + " | ".join(row) + " |")
+    lines.append("")
+    lines.append("| Run | SR | GC | PD | PD (reference variant) | episodes | with errors |")
+    lines.append("|---|---|---|---|---|---|---|")
+    for run in runs:
+        t = run.total
+        lines.append(
+            f"| {run.label} | {t.sr.percent()} | {t.gc.percent()} | {t.pd.percent()} | "
+            f"{t.pd_reference.percent()} | {t.n} | {t.errors} |"
+        )
+    lines.append("")
+    lines.append(
+        "SR, GC, PD in percent, mean ± standard error. PD is over successful episodes against the "
+        "demonstrated achievement order (lower is better); the reference variant is over all episodes "
+        "against the goal label."
+    )
+    return "\n".join(lines) + "\n"
+
+
+def csv_table(runs: Sequence[RunSummary]) -> str:
+    out = io.StringIO()
+    writer = csv.writer(out)
+    writer.writerow(["run", "category", "density", "metric", "mean", "stderr", "n"])
+    for run in runs:
+        for category in CATEGORIES:
+            for d in DENSITIES:
+                m = run.cell(category, d)
+                for name, est in (("SR", m.sr), ("GC", m.gc), ("PD", m.pd), ("PD_reference", m.pd_reference)):
+                    writer.writerow([run.label, category, d, name, est.mean, est.stderr, est.n])
+    return out.getvalue()
+
+
+def plot_success(runs: Sequence[RunSummary], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, len(CATEGORIES), figsize=(13, 4), sharey=True)
+    width = 0.8 / max(len(runs), 1)
+    for ax, category in zip(axes, CATEGORIES, strict=True):
+        for i, run in enumerate(runs):
+            cells = [run.cell(category, d).sr for d in DENSITIES]
+            xs = [j + i * width for j in range(len(DENSITIES))]
+            ax.bar(
+                xs,
+                [100 * (c.mean or 0.0) for c in cells],
+                width,
+                yerr=[100 * (c.stderr or 0.0) for c in cells],
+                label=run.label,
+                capsize=3,
+            )
+        ax.set_title(category)
+        ax.set_xticks([j + width * (len(runs) - 1) / 2 for j in range(len(DENSITIES))])
+        ax.set_xticklabels([DENSITY_LABEL[d] for d in DENSITIES])
+        ax.set_ylim(0, 105)
+    axes[0].set_ylabel("SR (%)")
+    axes[-1].legend(loc="lower right")
+    fig.suptitle("Success rate by category and complexity")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def plot_times(runs: Sequence[RunSummary], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 4))
+    bottoms = [0.0] * len(runs)
+    labels = [r.label for r in runs]
+    for key in TIME_KEYS:
+        values = [r.mean_seconds()[key] for r in runs]
+        ax.bar(labels, values, bottom=bottoms, label=key)
+        bottoms = [b + v for b, v in zip(bottoms, values, strict=True)]
+    ax.set_ylabel("seconds per episode (mean)")
+    ax.set_title("Where the time goes")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def write_report(runs: Sequence[RunSummary], out: Path) -> dict[str, Path]:
+    if not runs:
+        raise BenchError("no runs to report: pass at least one run folder")
+    out.mkdir(parents=True, exist_ok=True)
+    files = {
+        "markdown": out / "report.md",
+        "csv": out / "report.csv",
+        "success_plot": out / "success.png",
+        "time_plot": out / "time.png",
+    }
+    files["markdown"].write_text(markdown_table(runs))
+    files["csv"].write_text(csv_table(runs))
+    plot_success(runs, files["success_plot"])
+    plot_times(runs, files["time_plot"])
+    return files

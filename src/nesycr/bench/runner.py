@@ -1,0 +1,211 @@
+"""Running many episodes: worker processes, a progress bar, an append-only log, resume.
+
+Workers only compute; the parent alone appends to the results file, so lines never
+interleave. Each episode function call is guarded: any exception becomes a recorded failure
+in the worker, and a worker that dies outright (segfault, out of memory) is detected through
+the broken pool, its episode retried once alone and then recorded as failed.
+"""
+
+from __future__ import annotations
+
+import importlib
+import multiprocessing
+import time
+import traceback
+from collections import deque
+from collections.abc import Callable, Sequence
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from pathlib import Path
+
+from rich.progress import (
+    BarColumn,
+    MofNCompleteColumn,
+    Progress,
+    TextColumn,
+    TimeElapsedColumn,
+    TimeRemainingColumn,
+)
+
+from nesycr.bench.categories import split_config_name
+from nesycr.bench.jobs import EpisodeJob
+from nesycr.bench.results import EpisodeResult, ErrorRecord, ResultLog, dump_json, read_results
+from nesycr.errors import BenchError
+
+EpisodeFunction = Callable[[EpisodeJob], EpisodeResult]
+DEFAULT_EPISODE_FUNCTION = "nesycr.bench.episode:run_episode"
+
+
+def resolve_function(spec: str) -> EpisodeFunction:
+    module_name, _, attr = spec.partition(":")
+    try:
+        module = importlib.import_module(module_name)
+        fn: EpisodeFunction = getattr(module, attr)
+    except (ImportError, AttributeError) as exc:
+        raise BenchError(f"cannot load episode function {spec!r}: {exc}") from exc
+    return fn
+
+
+def failure_result(
+    job: EpisodeJob, stage: str, kind: str, message: str, seconds: float = 0.0
+) -> EpisodeResult:
+    axis, density = _axis_density(job.config_name)
+    n = len(job.episode.get("target_subtasks", []))
+    return EpisodeResult(
+        config=job.config_name,
+        episode_id=job.episode_id,
+        seed=job.seed,
+        method=job.method,
+        reasoner=job.reasoner,
+        axis=axis,
+        density=density,
+        n_subtasks=n,
+        errors=(ErrorRecord(stage=stage, kind=kind, message=message),),
+        timings={"total": seconds},
+    )
+
+
+def _axis_density(name: str) -> tuple[str, str]:
+    try:
+        return split_config_name(name)
+    except BenchError:
+        return "", ""
+
+
+def guarded_call(spec: str, job: EpisodeJob) -> EpisodeResult:
+    """Run one episode; whatever it raises becomes that episode's recorded failure."""
+    start = time.perf_counter()
+    try:
+        result = resolve_function(spec)(job)
+    except Exception as exc:  # the episode's line must exist whatever went wrong
+        tail = "".join(traceback.format_exception_only(type(exc), exc)).strip()
+        return failure_result(job, "episode", type(exc).__name__, tail, time.perf_counter() - start)
+    if result.key != job.key:
+        message = f"episode function returned {result.key} for {job.key}"
+        return failure_result(job, "episode", "BenchError", message)
+    return result
+
+
+def _settings(jobs: Sequence[EpisodeJob], function: str) -> dict[str, object]:
+    return {"function": function, "jobs": sorted(j.key for j in jobs)}
+
+
+def prepare_run(run_dir: Path, jobs: Sequence[EpisodeJob], function: str, resume: bool) -> ResultLog:
+    settings_path = run_dir / "run.json"
+    settings = _settings(jobs, function)
+    if settings_path.exists():
+        if not resume:
+            raise BenchError(f"{run_dir} already holds a run; pass --resume to continue it, or another --out")
+        import json
+
+        previous = json.loads(settings_path.read_text())
+        if previous != settings:
+            raise BenchError(
+                f"{run_dir} holds a run with other episodes or another method; resume it with the same "
+                "arguments, or start a new run folder"
+            )
+    else:
+        if (run_dir / "results.jsonl").exists():
+            raise BenchError(f"{run_dir}/results.jsonl exists without run.json; use another --out")
+        dump_json(settings_path, settings)
+    return ResultLog(run_dir / "results.jsonl")
+
+
+def run_bench(
+    jobs: Sequence[EpisodeJob],
+    run_dir: Path,
+    *,
+    workers: int = 1,
+    resume: bool = False,
+    function: str = DEFAULT_EPISODE_FUNCTION,
+    show_progress: bool = True,
+    on_result: Callable[[EpisodeResult], None] | None = None,
+) -> list[EpisodeResult]:
+    """Run every job not yet in the run folder; return all results of the run in file order."""
+    keys = [j.key for j in jobs]
+    if len(set(keys)) != len(keys):
+        raise BenchError("the job list repeats an episode; each (config, episode, seed, method) runs once")
+    log = prepare_run(run_dir, jobs, function, resume)
+    pending = [j for j in jobs if j.key not in log]
+    done_before = len(jobs) - len(pending)
+    progress = Progress(
+        TextColumn("[bold]{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TextColumn("SR {task.fields[sr]}"),
+        TimeElapsedColumn(),
+        TimeRemainingColumn(),
+        disable=not show_progress,
+    )
+    successes = sum(1 for r in log.results if r.success)
+
+    def record(result: EpisodeResult) -> None:
+        nonlocal successes
+        log.append(result)
+        successes += int(result.success)
+        finished = len(log.results)
+        progress.update(task, advance=1, sr=f"{100 * successes / max(finished, 1):.1f}%")
+        if on_result is not None:
+            on_result(result)
+
+    with progress:
+        task = progress.add_task("episodes", total=len(jobs), completed=done_before, sr="-")
+        if workers <= 0:
+            for job in pending:
+                record(guarded_call(function, job))
+        else:
+            _run_in_pool(pending, function, workers, record)
+    return read_results(run_dir / "results.jsonl")[0]
+
+
+def _run_in_pool(
+    pending: Sequence[EpisodeJob], function: str, workers: int, record: Callable[[EpisodeResult], None]
+) -> None:
+    queue = deque(pending)
+    suspects: set[str] = set()
+    while queue:
+        # A job that was in flight when a worker died runs alone next, so a second death is its own.
+        solo = queue[0].key in suspects
+        broken = _drain(queue, function, 1 if solo else min(workers, len(queue)), record, solo)
+        for job in reversed(broken):
+            if job.key in suspects:
+                message = "the worker process died running this episode"
+                record(failure_result(job, "worker", "WorkerDied", message))
+            else:
+                suspects.add(job.key)
+                queue.appendleft(job)
+
+
+def _drain(
+    queue: deque[EpisodeJob],
+    function: str,
+    size: int,
+    record: Callable[[EpisodeResult], None],
+    solo: bool,
+) -> list[EpisodeJob]:
+    """Run jobs from the queue until it is empty (or one job, when solo); return the jobs lost
+    to a broken pool."""
+    context = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=size, mp_context=context) as pool:
+        in_flight: dict[Future[EpisodeResult], EpisodeJob] = {}
+        budget = 1 if solo else len(queue)
+        while queue and len(in_flight) < size and budget:
+            job = queue.popleft()
+            budget -= 1
+            in_flight[pool.submit(guarded_call, function, job)] = job
+        while in_flight:
+            finished, _ = wait(in_flight, return_when=FIRST_COMPLETED)
+            lost: list[EpisodeJob] = []
+            for fut in finished:
+                job = in_flight.pop(fut)
+                try:
+                    record(fut.result())
+                except BrokenProcessPool:
+                    lost.append(job)
+            if lost:
+                return lost + list(in_flight.values())
+            while queue and len(in_flight) < size and budget:
+                job = queue.popleft()
+                budget -= 1
+                in_flight[pool.submit(guarded_call, function, job)] = job
+    return []

@@ -1,0 +1,201 @@
+"""Off-screen views of the scene and set-of-marks name tags.
+
+A VLM reads the demonstration through three fixed cameras (top, front, back; facts §5) and
+a second copy of each view with every object's name written next to it, so it can tie what
+it sees to the names the API and the symbolic state use. Tags are computed from the
+objects' AABB centres projected through the camera, so a test (or a user) can check that
+each tag is where its object is.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+from PIL import Image, ImageDraw, ImageFont
+
+from nesycr.errors import EnvError
+
+VIEWS: tuple[str, ...] = ("top", "front", "back")
+"""The demonstration cameras, in the order every consumer lists them."""
+
+IMAGE_SIZE = 384
+TAG_FONT_SIZE = 11
+TAG_OFFSET_PX = 10
+"""Tags sit just below the projected centre, so the object itself stays visible."""
+TAG_TEXT_RGB = (255, 40, 40)
+TAG_BOX_RGB = (0, 0, 0)
+
+
+@dataclass(frozen=True)
+class Tag:
+    """One name tag: the projected object centre and the pixel box the label occupies."""
+
+    name: str
+    anchor: tuple[float, float]
+    """(u, v): column and row of the projected AABB centre, origin at the top-left pixel."""
+    box: tuple[int, int, int, int]
+    """(left, top, right, bottom) of the black label box, inside the image."""
+
+
+@dataclass(frozen=True)
+class RenderedView:
+    """One camera's RGB image and the tags that its tagged copy carries."""
+
+    view: str
+    rgb: np.ndarray = field(repr=False)
+    tags: tuple[Tag, ...]
+
+    def png(self) -> bytes:
+        return encode_png(self.rgb)
+
+    def tagged_png(self) -> bytes:
+        return encode_png(draw_tags(self.rgb, self.tags))
+
+
+def encode_png(rgb: np.ndarray) -> bytes:
+    buffer = io.BytesIO()
+    Image.fromarray(np.ascontiguousarray(rgb, dtype=np.uint8), mode="RGB").save(buffer, format="PNG")
+    return buffer.getvalue()
+
+
+def _font() -> ImageFont.FreeTypeFont | ImageFont.ImageFont:
+    # Pillow ships its default font inside the wheel: nothing is read from the system or the network.
+    return ImageFont.load_default(size=TAG_FONT_SIZE)
+
+
+def draw_tags(rgb: np.ndarray, tags: Sequence[Tag]) -> np.ndarray:
+    """A copy of the image with each tag as coloured text on a black box."""
+    image = Image.fromarray(np.ascontiguousarray(rgb, dtype=np.uint8), mode="RGB")
+    draw = ImageDraw.Draw(image)
+    font = _font()
+    for tag in tags:
+        left, top, right, bottom = tag.box
+        draw.rectangle((left, top, right - 1, bottom - 1), fill=TAG_BOX_RGB)
+        draw.text((left + 2, top + 1), tag.name, fill=TAG_TEXT_RGB, font=font)
+    return np.asarray(image)
+
+
+def layout_tags(
+    anchors: Mapping[str, tuple[float, float]], width: int, height: int
+) -> tuple[Tag, ...]:
+    """Place one label per anchor inside the image, moving a label up or down past earlier ones.
+
+    Anchors outside the image get no tag: a name drawn at the border would point at nothing.
+    """
+    font = _font()
+    placed: list[Tag] = []
+    for name, (u, v) in anchors.items():
+        if not (0.0 <= u < width and 0.0 <= v < height):
+            continue
+        text_left, text_top, text_right, text_bottom = font.getbbox(name)
+        box_w = int(text_right - text_left) + 4
+        box_h = int(text_bottom) + 3
+        left = int(round(u - box_w / 2))
+        left = min(max(left, 0), width - box_w)
+        base_top = int(round(v + TAG_OFFSET_PX - box_h / 2))
+        box = _free_box(left, base_top, box_w, box_h, height, [t.box for t in placed])
+        placed.append(Tag(name=name, anchor=(float(u), float(v)), box=box))
+    return tuple(placed)
+
+
+def _free_box(
+    left: int, top: int, box_w: int, box_h: int, height: int, taken: Sequence[tuple[int, int, int, int]]
+) -> tuple[int, int, int, int]:
+    """The first vertical shift of the box (0, +h, -h, +2h, ...) that overlaps no earlier box.
+
+    When every shift collides (a crowded corner), the unshifted box is kept: overlapping
+    labels are still readable in the untagged view's company, a missing one is not.
+    """
+    candidates = []
+    for step in range(12):
+        shift = ((step + 1) // 2) * (1 if step % 2 else -1) * box_h
+        candidate_top = min(max(top + shift, 0), height - box_h)
+        candidates.append((left, candidate_top, left + box_w, candidate_top + box_h))
+    for box in candidates:
+        if not any(_overlap(box, other) for other in taken):
+            return box
+    return candidates[0]
+
+
+def _overlap(a: tuple[int, int, int, int], b: tuple[int, int, int, int]) -> bool:
+    return a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]
+
+
+def project_points(
+    model: mujoco.MjModel, data: mujoco.MjData, camera: str, points: np.ndarray, width: int, height: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """Pixel coordinates (u, v) and depth in front of the camera for world points, shape (N, 3).
+
+    MuJoCo cameras look along their local -z with +y up; the vertical field of view is fovy.
+    A point behind the camera gets depth <= 0 and meaningless pixels.
+    """
+    cam_id = _camera_id(model, camera)
+    position = data.cam_xpos[cam_id]
+    rotation = data.cam_xmat[cam_id].reshape(3, 3)
+    local = (np.asarray(points, dtype=float).reshape(-1, 3) - position) @ rotation
+    depth = -local[:, 2]
+    focal = (height / 2.0) / math.tan(math.radians(float(model.cam_fovy[cam_id])) / 2.0)
+    safe = np.where(depth > 1e-9, depth, 1e-9)
+    u = width / 2.0 + focal * local[:, 0] / safe
+    v = height / 2.0 - focal * local[:, 1] / safe
+    return np.stack([u, v], axis=1), depth
+
+
+def _camera_id(model: mujoco.MjModel, camera: str) -> int:
+    cam_id = int(mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera))
+    if cam_id < 0:
+        names = [model.camera(i).name for i in range(model.ncam)]
+        raise EnvError(f"the scene has no camera {camera!r} (it has {names}): build it with the scene's cameras")
+    return cam_id
+
+
+class Renderer:
+    """Renders the three demonstration views of a compiled model at a fixed size.
+
+    One MuJoCo renderer (an off-screen GL context) is reused for every frame; call `close`
+    when done, or use the renderer as a context manager.
+    """
+
+    def __init__(self, model: mujoco.MjModel, *, size: int = IMAGE_SIZE, views: Sequence[str] = VIEWS) -> None:
+        for view in views:
+            _camera_id(model, view)
+        if size > model.vis.global_.offwidth or size > model.vis.global_.offheight:
+            model.vis.global_.offwidth = max(size, model.vis.global_.offwidth)
+            model.vis.global_.offheight = max(size, model.vis.global_.offheight)
+        self._model = model
+        self._size = size
+        self._views = tuple(views)
+        self._renderer = mujoco.Renderer(model, height=size, width=size)
+
+    @property
+    def views(self) -> tuple[str, ...]:
+        return self._views
+
+    def render(self, data: mujoco.MjData, centres: Mapping[str, Sequence[float]]) -> dict[str, RenderedView]:
+        """Each view's image plus tags for the given {name: world point} (AABB centres)."""
+        names = list(centres)
+        points = np.array([list(centres[n]) for n in names], dtype=float).reshape(-1, 3)
+        result: dict[str, RenderedView] = {}
+        for view in self._views:
+            self._renderer.update_scene(data, camera=view)
+            rgb = self._renderer.render().copy()
+            pixels, depth = project_points(self._model, data, view, points, self._size, self._size)
+            anchors = {
+                name: (float(pixels[i, 0]), float(pixels[i, 1])) for i, name in enumerate(names) if depth[i] > 0
+            }
+            result[view] = RenderedView(view=view, rgb=rgb, tags=layout_tags(anchors, self._size, self._size))
+        return result
+
+    def close(self) -> None:
+        self._renderer.close()
+
+    def __enter__(self) -> Renderer:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()

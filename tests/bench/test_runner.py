@@ -1,0 +1,116 @@
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from nesycr.bench.jobs import EpisodeJob
+from nesycr.bench.report import load_run, write_report
+from nesycr.bench.results import ResultLog, read_results
+from nesycr.bench.runner import run_bench
+from nesycr.errors import BenchError
+
+HERE = Path(__file__).resolve().parent
+FAKE = "fake_episode:fake_episode"
+
+
+def make_jobs(n: int, config: str = "comb_low") -> list[EpisodeJob]:
+    subtasks = [{"task": "pick_place", "variant": 0, "obst_level": 0, "multi_level": 0},
+                {"task": "sweep", "variant": 1, "obst_level": 1, "multi_level": 0}]
+    return [
+        EpisodeJob(config_name=config, episode={"episode_id": i, "source_subtasks": subtasks,
+                                                "target_subtasks": subtasks}, seed=s)
+        for i in range(n) for s in (0, 1)
+    ]
+
+
+@pytest.fixture(autouse=True)
+def _importable(monkeypatch):
+    monkeypatch.syspath_prepend(str(HERE))
+    monkeypatch.setenv("PYTHONPATH", os.pathsep.join([str(HERE), os.environ.get("PYTHONPATH", "")]))
+
+
+def lines(run: Path) -> list[str]:
+    return sorted(json.dumps(json.loads(x), sort_keys=True) for x in (run / "results.jsonl").read_text().splitlines())
+
+
+def test_sigkill_then_resume_gives_the_same_lines(tmp_path):
+    jobs = make_jobs(12)
+    reference = tmp_path / "reference"
+    run_bench(jobs, reference, workers=2, function=FAKE, show_progress=False)
+
+    killed = tmp_path / "killed"
+    script = (
+        "import sys; sys.path.insert(0, %r)\n"
+        "from test_runner import make_jobs\n"
+        "from nesycr.bench.runner import run_bench\n"
+        "from pathlib import Path\n"
+        "run_bench(make_jobs(12), Path(%r), workers=2, function=%r, show_progress=False)\n"
+    ) % (str(HERE), str(killed), FAKE)
+    env = dict(os.environ, FAKE_EPISODE_SECONDS="0.3")
+    proc = subprocess.Popen([sys.executable, "-c", script], env=env, start_new_session=True)
+    results = killed / "results.jsonl"
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline:
+        if results.exists() and len(results.read_text().splitlines()) >= 5:
+            break
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    partial = len(results.read_text().splitlines())
+    assert 5 <= partial < len(jobs), "the run must be killed part-way for this test to mean anything"
+
+    run_bench(jobs, killed, workers=2, resume=True, function=FAKE, show_progress=False)
+    assert lines(killed) == lines(reference)
+    assert len(lines(killed)) == len(jobs)
+
+
+def test_torn_last_line_is_cut_on_resume(tmp_path):
+    jobs = make_jobs(3)
+    run = tmp_path / "run"
+    run_bench(jobs[:2], run, workers=0, function=FAKE, show_progress=False)
+    with (run / "results.jsonl").open("a") as fh:
+        fh.write('{"config": "comb_lo')
+    assert len(read_results(run / "results.jsonl")[0]) == 2
+    log = ResultLog(run / "results.jsonl")
+    assert len(log.results) == 2
+    assert (run / "results.jsonl").read_text().endswith("\n")
+
+
+def test_resume_refuses_other_jobs_and_fresh_run_refuses_existing(tmp_path):
+    run = tmp_path / "run"
+    run_bench(make_jobs(2), run, workers=0, function=FAKE, show_progress=False)
+    with pytest.raises(BenchError, match="--resume"):
+        run_bench(make_jobs(2), run, workers=0, function=FAKE, show_progress=False)
+    with pytest.raises(BenchError, match="other episodes"):
+        run_bench(make_jobs(3), run, workers=0, resume=True, function=FAKE, show_progress=False)
+
+
+def test_crashes_and_dead_workers_are_recorded_failures(tmp_path):
+    jobs = make_jobs(4)
+    run = tmp_path / "run"
+    results = run_bench(jobs, run, workers=2, function="fake_episode:exploding_episode", show_progress=False)
+    assert sorted(r.key for r in results) == sorted(j.key for j in jobs)
+    by_id = {}
+    for r in results:
+        by_id.setdefault(r.episode_id, []).append(r)
+    assert all(r.errors and r.errors[0].kind == "RuntimeError" for r in by_id[1])
+    assert all(r.errors and r.errors[0].kind == "WorkerDied" for r in by_id[2])
+    assert all(not r.errors for r in by_id[0] + by_id[3])
+    assert all(not r.success and r.n_subtasks == 2 for r in by_id[1] + by_id[2])
+
+
+def test_report_writes_tables_and_plots(tmp_path):
+    run = tmp_path / "nesycr"
+    run_bench(make_jobs(3, "obst_low") , run, workers=0, function=FAKE, show_progress=False)
+    other = tmp_path / "control"
+    run_bench(make_jobs(3, "obst_low"), other, workers=0, function=FAKE, show_progress=False)
+    files = write_report([load_run(run), load_run(other)], tmp_path / "report")
+    md = files["markdown"].read_text()
+    assert "Obstruction & Affordance" in md and "| nesycr |" in md and "| control |" in md
+    assert files["success_plot"].stat().st_size > 5000
+    assert "PD_reference" in files["csv"].read_text()
