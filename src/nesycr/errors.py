@@ -61,6 +61,18 @@ class UnknownObjectError(EnvError):
     """A name that is not an object of the scene."""
 
 
+class InvalidArgumentError(EnvError, ValueError):
+    """A primitive called with a bad argument (unknown direction, non-positive offset, bad position)."""
+
+
+class NoFreeSpaceError(EnvError):
+    """No free spot on the table for an object (`get_empty_floor_xy`)."""
+
+
+class DemonstrationError(NesycrError):
+    """A demonstration folder that is missing, incomplete, or whose manifest does not validate."""
+
+
 class ReasonerError(NesycrError):
     """A reasoner stage that could not produce a usable answer."""
 
@@ -69,16 +81,37 @@ class ReplayMissError(ReasonerError):
     """Replay mode met a request that is not in the cache."""
 
 
+class AnswerError(ReasonerError):
+    """A model's answer that does not parse or names what does not exist; re-asked with this message."""
+
+
+class EndpointError(ReasonerError):
+    """The model server failed: unreachable, timing out, refusing the key, or failing past the retries."""
+
+
 class PolicyError(NesycrError):
     """Generated code that was refused by the static check or failed while running."""
 
 
 class PolicyRejected(PolicyError):
-    """The static check refused the program before it ran."""
+    """The static check refused the program before it ran: names the line, column and offending code."""
+
+    def __init__(self, message: str, *, line: int = 0, column: int = 0, code: str = "") -> None:
+        self.reason = message
+        self.line = line
+        self.column = column
+        self.code = code
+        where = f"line {line}, column {column}: " if line else ""
+        quoted = f"\n    {code!r}" if code else ""
+        super().__init__(f"{where}{message}{quoted}")
 
 
 class PolicyTimeout(PolicyError):
     """The program ran past its CPU-time or wall-clock limit."""
+
+
+class SandboxError(PolicyError):
+    """The sandbox itself could not do its job: the worker did not start, or the API broke its contract."""
 
 
 class BenchError(NesycrError):

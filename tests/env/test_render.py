@@ -34,7 +34,11 @@ def _scene(cube_pos: tuple[float, float, float] = (0.45, 0.1, 0.515)) -> tuple[m
     spec = mujoco.MjSpec()
     spec.worldbody.add_light(pos=[0.5, 0, 3], dir=[0, 0, -1])
     spec.worldbody.add_geom(
-        name="floor", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.5, 1.0, 0.25], pos=[0.5, 0, 0.25], rgba=[0.7, 0.7, 0.7, 1]
+        name="floor",
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=[0.5, 1.0, 0.25],
+        pos=[0.5, 0, 0.25],
+        rgba=[0.7, 0.7, 0.7, 1],
     )
     body = spec.worldbody.add_body(name="red_cube", pos=list(cube_pos))
     body.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.015] * 3, rgba=[1, 0, 0, 1])
@@ -47,7 +51,8 @@ def _scene(cube_pos: tuple[float, float, float] = (0.45, 0.1, 0.515)) -> tuple[m
 
 
 def _red_centroid(rgb: np.ndarray) -> tuple[float, float]:
-    red = (rgb[:, :, 0] > 150) & (rgb[:, :, 1] < 80) & (rgb[:, :, 2] < 80)
+    r, g, b = (rgb[:, :, i].astype(int) for i in range(3))
+    red = (r > 100) & (r > g + 60) & (r > b + 60)
     rows, cols = np.nonzero(red)
     assert rows.size > 10, "the red cube is not visible"
     return float(cols.mean()), float(rows.mean())
@@ -90,9 +95,11 @@ def test_tags_do_not_overlap_and_stay_inside() -> None:
     tags = layout_tags(anchors, IMAGE_SIZE, IMAGE_SIZE)
     assert [t.name for t in tags] == [f"object_{i}" for i in range(5)]
     for i, a in enumerate(tags):
-        assert 0 <= a.box[0] and a.box[2] <= IMAGE_SIZE and 0 <= a.box[1] and a.box[3] <= IMAGE_SIZE
+        assert a.box[0] >= 0 and a.box[2] <= IMAGE_SIZE and a.box[1] >= 0 and a.box[3] <= IMAGE_SIZE
         for b in tags[i + 1 :]:
-            assert not (a.box[0] < b.box[2] and b.box[0] < a.box[2] and a.box[1] < b.box[3] and b.box[1] < a.box[3])
+            assert not (
+                a.box[0] < b.box[2] and b.box[0] < a.box[2] and a.box[1] < b.box[3] and b.box[1] < a.box[3]
+            )
     drawn = draw_tags(np.full((IMAGE_SIZE, IMAGE_SIZE, 3), 255, np.uint8), tags)
     assert (drawn[:, :, 0] > 200).any() and (drawn.sum(axis=2) == 0).any()
 

@@ -80,9 +80,7 @@ def draw_tags(rgb: np.ndarray, tags: Sequence[Tag]) -> np.ndarray:
     return np.asarray(image)
 
 
-def layout_tags(
-    anchors: Mapping[str, tuple[float, float]], width: int, height: int
-) -> tuple[Tag, ...]:
+def layout_tags(anchors: Mapping[str, tuple[float, float]], width: int, height: int) -> tuple[Tag, ...]:
     """Place one label per anchor inside the image, moving a label up or down past earlier ones.
 
     Anchors outside the image get no tag: a name drawn at the border would point at nothing.
@@ -92,30 +90,40 @@ def layout_tags(
     for name, (u, v) in anchors.items():
         if not (0.0 <= u < width and 0.0 <= v < height):
             continue
-        text_left, text_top, text_right, text_bottom = font.getbbox(name)
+        text_left, _text_top, text_right, text_bottom = font.getbbox(name)
         box_w = int(text_right - text_left) + 4
         box_h = int(text_bottom) + 3
-        left = int(round(u - box_w / 2))
+        left = round(u - box_w / 2)
         left = min(max(left, 0), width - box_w)
-        base_top = int(round(v + TAG_OFFSET_PX - box_h / 2))
-        box = _free_box(left, base_top, box_w, box_h, height, [t.box for t in placed])
+        base_top = round(v + TAG_OFFSET_PX - box_h / 2)
+        box = _free_box(left, base_top, box_w, box_h, (width, height), [t.box for t in placed])
         placed.append(Tag(name=name, anchor=(float(u), float(v)), box=box))
     return tuple(placed)
 
 
 def _free_box(
-    left: int, top: int, box_w: int, box_h: int, height: int, taken: Sequence[tuple[int, int, int, int]]
+    left: int,
+    top: int,
+    box_w: int,
+    box_h: int,
+    size: tuple[int, int],
+    taken: Sequence[tuple[int, int, int, int]],
 ) -> tuple[int, int, int, int]:
-    """The first vertical shift of the box (0, +h, -h, +2h, ...) that overlaps no earlier box.
+    """The nearest shift of the box (up to 3 rows and one box width) that overlaps no earlier box.
 
-    When every shift collides (a crowded corner), the unshifted box is kept: overlapping
-    labels are still readable in the untagged view's company, a missing one is not.
+    When every shift collides (a crowded corner), the unshifted box is kept: a label on top
+    of another is still better than a missing one.
     """
+    width, height = size
+    shifts = sorted(
+        ((dx * box_w // 2, dy * box_h) for dx in range(-2, 3) for dy in range(-3, 4)),
+        key=lambda s: (s[0] ** 2 + s[1] ** 2, s[1] < 0, s[0] < 0),
+    )
     candidates = []
-    for step in range(12):
-        shift = ((step + 1) // 2) * (1 if step % 2 else -1) * box_h
-        candidate_top = min(max(top + shift, 0), height - box_h)
-        candidates.append((left, candidate_top, left + box_w, candidate_top + box_h))
+    for dx, dy in shifts:
+        x = min(max(left + dx, 0), width - box_w)
+        y = min(max(top + dy, 0), height - box_h)
+        candidates.append((x, y, x + box_w, y + box_h))
     for box in candidates:
         if not any(_overlap(box, other) for other in taken):
             return box
@@ -150,7 +158,9 @@ def _camera_id(model: mujoco.MjModel, camera: str) -> int:
     cam_id = int(mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera))
     if cam_id < 0:
         names = [model.camera(i).name for i in range(model.ncam)]
-        raise EnvError(f"the scene has no camera {camera!r} (it has {names}): build it with the scene's cameras")
+        raise EnvError(
+            f"the scene has no camera {camera!r} (it has {names}): build it with the scene's cameras"
+        )
     return cam_id
 
 
@@ -161,7 +171,9 @@ class Renderer:
     when done, or use the renderer as a context manager.
     """
 
-    def __init__(self, model: mujoco.MjModel, *, size: int = IMAGE_SIZE, views: Sequence[str] = VIEWS) -> None:
+    def __init__(
+        self, model: mujoco.MjModel, *, size: int = IMAGE_SIZE, views: Sequence[str] = VIEWS
+    ) -> None:
         for view in views:
             _camera_id(model, view)
         if size > model.vis.global_.offwidth or size > model.vis.global_.offheight:
@@ -186,7 +198,9 @@ class Renderer:
             rgb = self._renderer.render().copy()
             pixels, depth = project_points(self._model, data, view, points, self._size, self._size)
             anchors = {
-                name: (float(pixels[i, 0]), float(pixels[i, 1])) for i, name in enumerate(names) if depth[i] > 0
+                name: (float(pixels[i, 0]), float(pixels[i, 1]))
+                for i, name in enumerate(names)
+                if depth[i] > 0
             }
             result[view] = RenderedView(view=view, rgb=rgb, tags=layout_tags(anchors, self._size, self._size))
         return result

@@ -41,6 +41,8 @@ class TransitionRequest:
     images: tuple[Image, ...] = ()
     feedback: str = ""
     """Why the previous answer for this transition was refused; empty on the first try."""
+    demonstration: tuple[State, ...] = ()
+    """Every (change-bearing) state of the demonstration in order, for context; may be empty."""
 
     @property
     def added(self) -> frozenset[Atom]:
@@ -108,6 +110,8 @@ class PatchRequest:
     """The demonstrated operators, as a source of action kinds the reasoner may reuse."""
     history: tuple[PatchAttempt, ...] = ()
     images: tuple[Image, ...] = ()
+    states: tuple[State, ...] = ()
+    """The rollout's states: before each executed action, then `state`; empty when unknown."""
 
 
 @dataclass(frozen=True)
@@ -132,6 +136,10 @@ class StageUsage:
     seconds: float = 0.0
     reasks: int = 0
     failures: int = 0
+    cached: int = 0
+    """Answers served from a response cache (included in `calls`)."""
+    retries: int = 0
+    """Transport retries after server faults (429, 5xx, timeouts, dropped connections)."""
 
     def __add__(self, other: StageUsage) -> StageUsage:
         return StageUsage(
@@ -141,6 +149,8 @@ class StageUsage:
             self.seconds + other.seconds,
             self.reasks + other.reasks,
             self.failures + other.failures,
+            self.cached + other.cached,
+            self.retries + other.retries,
         )
 
 

@@ -9,7 +9,6 @@ from __future__ import annotations
 import re
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
-from typing import Union
 
 from nesycr.errors import SymbolicError
 
@@ -24,7 +23,9 @@ def is_variable(term: str) -> bool:
 
 def check_name(name: str, what: str) -> str:
     if not isinstance(name, str) or not _NAME.match(name):
-        raise SymbolicError(f"invalid {what} {name!r}: use letters, digits, '_', '-' or '.', starting with a letter")
+        raise SymbolicError(
+            f"invalid {what} {name!r}: use letters, digits, '_', '-' or '.', starting with a letter"
+        )
     return name
 
 
@@ -138,7 +139,7 @@ class Forall:
         return f"(forall ({self.variable} - {self.type_name}) {inner})"
 
 
-Condition = Union[Literal, Forall]
+Condition = Literal | Forall
 State = frozenset[Atom]
 
 

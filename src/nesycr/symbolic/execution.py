@@ -72,7 +72,9 @@ def violations(
     return tuple(out)
 
 
-def unmet_preconditions(state: State, operator: Operator, typing: Typing = DEFAULT_TYPING) -> tuple[Literal, ...]:
+def unmet_preconditions(
+    state: State, operator: Operator, typing: Typing = DEFAULT_TYPING
+) -> tuple[Literal, ...]:
     """pre(a) \\ s of Algorithm 1, with negative literals and foralls."""
     if (
         not operator.quantified_preconditions

@@ -118,7 +118,9 @@ def _atom(node: _Node, where: _Where, predicates: PredicateSet | None) -> Atom:
     args: list[str] = []
     for item in node.items[1:]:
         if isinstance(item, _Group):
-            raise where.error(f"argument of {name} is a nested expression; arguments are object names", item.column)
+            raise where.error(
+                f"argument of {name} is a nested expression; arguments are object names", item.column
+            )
         args.append(item.text)
     try:
         atom = Atom(name, tuple(args))
@@ -168,7 +170,9 @@ def _condition(node: _Node, where: _Where, predicates: PredicateSet | None) -> C
         if head == "and":
             raise where.error("write each literal of an (and ...) on its own line", node.column)
         if head is not None and head.lower() in UNSUPPORTED:
-            raise where.error(f"'{head}' is not supported: use literals, (not ...) and (forall ...)", node.column)
+            raise where.error(
+                f"'{head}' is not supported: use literals, (not ...) and (forall ...)", node.column
+            )
     return _literal(node, where, predicates)
 
 
@@ -178,7 +182,9 @@ def parse_literal(text: str, *, predicates: PredicateSet | None = None, source: 
     return _literal(_read_one(text, where), where, predicates)
 
 
-def parse_condition(text: str, *, predicates: PredicateSet | None = None, source: str = "<text>") -> Condition:
+def parse_condition(
+    text: str, *, predicates: PredicateSet | None = None, source: str = "<text>"
+) -> Condition:
     """A literal or `(forall (?x - type) literal-or-(and literal ...))`."""
     where = _Where(text, 1, source)
     return _condition(_read_one(text, where), where, predicates)
@@ -271,7 +277,9 @@ def _finish(block: _Block) -> Operator:
     if block.section == "name":
         raise block.where.error(f"action {name!r} has no '{PRECONDITIONS_HEADER}' section", 1)
     if block.section == "pre":
-        raise block.where.error(f"action {name!r} has no '{EFFECTS_HEADER}' section; every action changes something", 1)
+        raise block.where.error(
+            f"action {name!r} has no '{EFFECTS_HEADER}' section; every action changes something", 1
+        )
     if not block.eff:
         raise block.where.error(f"action {name!r} has no effects; every action needs at least one", 1)
     try:
@@ -294,7 +302,9 @@ def parse_operators(
         header = _header(body)
         if body.startswith("("):
             if block is None:
-                raise where.error("a literal outside any action: start the block with an action name line", start + 1)
+                raise where.error(
+                    "a literal outside any action: start the block with an action name line", start + 1
+                )
             if block.section == "name":
                 raise where.error(f"expected '{PRECONDITIONS_HEADER}' after action {block.name!r}", start + 1)
             node = _read_one(raw, where, start)
@@ -304,28 +314,34 @@ def parse_operators(
                 block.pre.append(_condition(node, where, predicates))
             else:
                 if isinstance(node, _Group) and _head(node) == "forall":
-                    raise where.error("effects are literals; a forall is only allowed in preconditions", start + 1)
+                    raise where.error(
+                        "effects are literals; a forall is only allowed in preconditions", start + 1
+                    )
                 block.eff.append(_literal(node, where, predicates))
         elif header is not None:
+            lead = len(raw) - len(raw.lstrip()) + 1
             if block is None:
-                raise where.error(f"{raw.strip()!r} before any action name line", start + 1)
+                raise where.error(f"{raw.strip()!r} before any action name line", lead)
             expected = {"name": "pre", "pre": "eff"}.get(block.section)
             if header != expected:
                 wanted = {"pre": PRECONDITIONS_HEADER, "eff": EFFECTS_HEADER}
                 hint = f"expected {wanted[expected]!r}" if expected else "a block has one of each section"
-                raise where.error(f"unexpected {raw.strip()!r} in action {block.name!r}: {hint}", start + 1)
+                raise where.error(f"unexpected {raw.strip()!r} in action {block.name!r}: {hint}", lead)
             block.section = header
         elif body == NONE:
             if block is None or block.section != "pre":
                 raise where.error("'None' is only allowed as the whole precondition list", start + 1)
             if block.pre:
-                raise where.error("'None' means no preconditions, but literals were listed before it", start + 1)
+                raise where.error(
+                    "'None' means no preconditions, but literals were listed before it", start + 1
+                )
             block.saw_none = True
         else:
             if block is not None:
                 if block.section == "name":
                     raise where.error(
-                        f"expected '{PRECONDITIONS_HEADER}' after action {block.name!r}, found {body!r}", start + 1
+                        f"expected '{PRECONDITIONS_HEADER}' after action {block.name!r}, found {body!r}",
+                        start + 1,
                     )
                 if block.section == "pre":
                     raise where.error(

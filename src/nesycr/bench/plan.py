@@ -1,0 +1,52 @@
+"""Which episodes a bench run covers: reference config files or our generated grid."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from nesycr.bench.grid import generate_grid, scenario_grid
+from nesycr.bench.jobs import EpisodeJob
+from nesycr.env.config import ConfigFile, load_config_dir, load_config_file
+
+
+def load_configs(source: Path | None, *, grid_seed: int = 0) -> tuple[ConfigFile, ...]:
+    """A folder of `*.json` files, one file, or (None) our own grid."""
+    if source is None:
+        return generate_grid(grid_seed)
+    if source.is_dir():
+        return load_config_dir(source)
+    return (load_config_file(source),)
+
+
+def plan_jobs(
+    configs: Sequence[ConfigFile],
+    *,
+    seeds: Sequence[int],
+    method: str,
+    reasoner: str = "offline",
+    reasoner_options: dict[str, Any] | None = None,
+    demo_dir: Path | None = None,
+    artifacts_dir: Path | None = None,
+    episodes: Sequence[int] | None = None,
+) -> list[EpisodeJob]:
+    """One job per (file, episode, seed), optionally only the given episode ids."""
+    wanted = set(episodes) if episodes is not None else None
+    jobs: list[EpisodeJob] = []
+    for scenario in scenario_grid(configs, seeds):
+        if wanted is not None and scenario.episode.episode_id not in wanted:
+            continue
+        jobs.append(
+            EpisodeJob(
+                config_name=scenario.config_name,
+                episode=scenario.episode.model_dump(mode="json", exclude_none=True),
+                seed=scenario.seed,
+                method=method,
+                reasoner=reasoner,
+                reasoner_options=dict(reasoner_options or {}),
+                demo_dir=str(demo_dir) if demo_dir else None,
+                artifacts_dir=str(artifacts_dir) if artifacts_dir else None,
+            )
+        )
+    return jobs

@@ -1,0 +1,72 @@
+"""`nesycr bench`: many episodes in parallel, resumable, one JSON line each."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+
+from nesycr.errors import NesycrError
+
+
+def _ints(text: str, what: str) -> list[int]:
+    try:
+        return [int(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise typer.BadParameter(f"{what} is a comma-separated list of integers, got {text!r}") from None
+
+
+def bench_command(
+    method: Annotated[str, typer.Option(help="Method to evaluate (see `nesycr.methods.registry`).")] = "nesycr",
+    configs: Annotated[
+        Path | None, typer.Option(help="A folder of reference-format config files, or one file.")
+    ] = None,
+    grid: Annotated[bool, typer.Option(help="Use our generated grid of 220 configurations.")] = False,
+    grid_seed: Annotated[int, typer.Option(help="Seed of the generated grid.")] = 0,
+    seeds: Annotated[str, typer.Option(help="Scene seeds, comma-separated.")] = "0,1",
+    episodes: Annotated[str | None, typer.Option(help="Only these episode ids, comma-separated.")] = None,
+    workers: Annotated[int, typer.Option(help="Worker processes (default: one per core; 0 runs inline).")] = -1,
+    out: Annotated[Path, typer.Option(help="Run folder (results.jsonl, run.json, demos).")] = Path("runs/bench"),
+    resume: Annotated[bool, typer.Option(help="Continue a run that was stopped.")] = False,
+    reasoner: Annotated[str, typer.Option(help="offline or llm.")] = "offline",
+    model: Annotated[str | None, typer.Option(help="Model name for --reasoner llm.")] = None,
+    base_url: Annotated[str | None, typer.Option(help="OpenAI-compatible endpoint for --reasoner llm.")] = None,
+    demo_dir: Annotated[
+        Path | None, typer.Option(help="Cache of source demonstrations (default: <out>/demos).")
+    ] = None,
+) -> None:
+    """Evaluate a method on reference configs or our grid; SR/GC/PD with `nesycr report`."""
+    from nesycr.bench.metrics import compute_metrics
+    from nesycr.bench.plan import load_configs, plan_jobs
+    from nesycr.bench.runner import run_bench
+
+    console = Console()
+    if grid == (configs is not None):
+        raise typer.BadParameter("give exactly one of --configs FOLDER and --grid")
+    options = {k: v for k, v in (("model", model), ("base_url", base_url)) if v is not None}
+    try:
+        files = load_configs(configs, grid_seed=grid_seed)
+        jobs = plan_jobs(
+            files,
+            seeds=_ints(seeds, "--seeds"),
+            method=method,
+            reasoner=reasoner,
+            reasoner_options=options,
+            demo_dir=demo_dir or out / "demos",
+            episodes=_ints(episodes, "--episodes") if episodes else None,
+        )
+        n_workers = (os.cpu_count() or 1) if workers < 0 else workers
+        console.print(f"{len(jobs)} episodes, {n_workers} worker(s), results in {out}/results.jsonl")
+        results = run_bench(jobs, out, workers=n_workers, resume=resume)
+    except NesycrError as exc:
+        console.print(f"[red]error:[/] {exc}")
+        raise typer.Exit(2) from exc
+    m = compute_metrics(results)
+    console.print(f"SR {m.sr.percent()}  GC {m.gc.percent()}  PD {m.pd.percent()}  ({m.n} episodes)")
+
+
+def register(app: typer.Typer) -> None:
+    app.command("bench")(bench_command)

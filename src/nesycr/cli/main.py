@@ -1,0 +1,22 @@
+"""The `nesycr` command: a thin face over the library."""
+
+from __future__ import annotations
+
+import typer
+
+from nesycr.cli import bench as bench_cli
+from nesycr.cli import report as report_cli
+
+app = typer.Typer(
+    name="nesycr",
+    help="NeSyCR: one demonstration in, robot code for a different setting out.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+bench_cli.register(app)
+report_cli.register(app)
+
+
+def main() -> None:
+    app()

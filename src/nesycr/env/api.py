@@ -1,0 +1,391 @@
+"""The primitive API of the paper's Tables 3 and 4, over a running `World`.
+
+Generated policies call these methods as plain functions. Perception returns plain Python
+values (lists, floats, bools) so results can cross a process boundary. Every action either
+does what it says or raises: `EmbodimentError` for a primitive of the other end effector,
+`MotionError` for a motion that cannot be done, `UnknownObjectError` for a name not in the
+scene, `InvalidArgumentError` for a bad argument. Nothing is a silent no-op.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from nesycr.embodiment import Embodiment
+from nesycr.env.api_spec import MOVE_DIRECTIONS, primitives_for
+from nesycr.env.interfaces import ObjectKind
+from nesycr.env.motion import MotionTiming, execute, plan_path
+from nesycr.env.robot.kinematics import approach_direction, check_pointing, tool_rotation, tool_yaw
+from nesycr.env.world import FLOOR_TOP, World
+from nesycr.errors import EmbodimentError, InvalidArgumentError, MotionError, NoFreeSpaceError
+
+FLOOR_AABB = np.array([[0.11, -0.60, -0.01], [0.73, 0.61, 0.50]])
+"""The usable table area: objects outside it in x or y are refused."""
+STACK_TOLERANCE = 0.004
+OVERLAP_TOLERANCE = 0.005
+FLOOR_PAD = 0.02
+CLOSE_TIME = 0.3
+OPEN_TIME = 0.3
+VACUUM_TIME = 0.1
+_COUNTERPART = {
+    "open_gripper": "deactivate_vacuum",
+    "close_gripper": "activate_vacuum",
+    "grasp_handle": "attach_vacuum_handle",
+    "release_handle": "detach_vacuum_handle",
+}
+_COUNTERPART.update({v: k for k, v in _COUNTERPART.items()})
+
+
+@dataclass(frozen=True)
+class ActionCall:
+    """A successful action call, as the keyframe hook receives it."""
+
+    name: str
+    arguments: tuple[tuple[str, Any], ...] = ()
+
+    @property
+    def text(self) -> str:
+        return f"{self.name}({', '.join(f'{k}={v!r}' for k, v in self.arguments)})"
+
+
+KeyframeHook = Callable[[ActionCall], None]
+
+
+def _angle_gap(a: float, b: float) -> float:
+    return abs((a - b + math.pi) % (2 * math.pi) - math.pi)
+
+
+def _number(value: Any, what: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float | np.floating | np.integer):
+        raise InvalidArgumentError(f"{what} must be a number, got {value!r}")
+    number = float(value)
+    if not math.isfinite(number):
+        raise InvalidArgumentError(f"{what} must be finite, got {value!r}")
+    return number
+
+
+def _overlap_xy(a: np.ndarray, b: np.ndarray, tolerance: float) -> bool:
+    """Boxes overlap in x and y by more than `tolerance` (touching neighbours do not count)."""
+    return bool(np.all(np.minimum(a[1, :2], b[1, :2]) - np.maximum(a[0, :2], b[0, :2]) > tolerance))
+
+
+class PrimitiveAPI:
+    """The functions a policy calls, bound to one world."""
+
+    def __init__(
+        self, world: World, *, keyframe_hook: KeyframeHook | None = None, timing: MotionTiming | None = None
+    ) -> None:
+        self.world = world
+        self.keyframe_hook = keyframe_hook
+        self.timing = timing or MotionTiming()
+        self._pointing = "down"
+        self._moved = False
+
+    @property
+    def embodiment(self) -> Embodiment:
+        return self.world.embodiment
+
+    def functions(self, embodiment: Embodiment | None = None) -> dict[str, Callable[..., Any]]:
+        """Exactly the primitives a policy for `embodiment` (default: this robot's) may call, by name."""
+        target = self.embodiment if embodiment is None else Embodiment.parse(embodiment)
+        return {p.name: getattr(self, p.name) for p in primitives_for(target)}
+
+    # --- perception ------------------------------------------------------------------------
+
+    def get_obj_names(self) -> list[str]:
+        return list(self.world.object_names)
+
+    def is_obj_visible(self, obj_name: str) -> bool:
+        return isinstance(obj_name, str) and obj_name in self.world.object_names
+
+    def get_obj_pos(self, obj_name: str) -> list[float]:
+        centre = self._box(obj_name).mean(axis=0)
+        if self.world.scene_object(obj_name).kind is ObjectKind.FLOOR:
+            centre[2] = FLOOR_TOP
+        return [float(v) for v in centre]
+
+    def get_obj_bbox(self, obj_name: str) -> list[list[float]]:
+        return [[float(v) for v in row] for row in self._box(obj_name)]
+
+    def get_obj_size(self, obj_name: str) -> list[float]:
+        box = self._box(obj_name)
+        return [float(v) for v in box[1] - box[0]]
+
+    def gripper_is_open(self) -> bool:
+        return not self.world.gripper_closed
+
+    def obj_in_gripper(self, obj_name: str) -> bool:
+        self._box(obj_name)
+        return self.world.in_hand(obj_name)
+
+    def get_empty_floor_xy(self, obj_name: str) -> list[float]:
+        box = self._box(obj_name)
+        half = (box[1, :2] - box[0, :2]) / 2.0
+        here = box.mean(axis=0)[:2]
+        x_lo, x_hi = FLOOR_AABB[0, 0] + half[0], FLOOR_AABB[1, 0] - half[0] - 0.2
+        for name in ("hinge_body", "drawer_body"):
+            if name in self.world.object_names:
+                x_hi = min(x_hi, float(self.world.aabb(name)[0, 0]))
+        y_lo, y_hi = -0.30 + half[1] + 0.15, 0.31 - half[1] - 0.15
+        obstacles = [
+            self.world.aabb(name)
+            for name in self.world.object_names
+            if name != obj_name and self.world.scene_object(name).kind is not ObjectKind.FLOOR
+        ]
+        for obstacle in obstacles:
+            obstacle[0, :2] -= FLOOR_PAD
+            obstacle[1, :2] += FLOOR_PAD
+
+        def free(xy: np.ndarray) -> bool:
+            spot = np.array([[*(xy - half), 0.0], [*(xy + half), 0.0]])
+            return not any(_overlap_xy(spot, obstacle, 0.0) for obstacle in obstacles)
+
+        if x_lo <= here[0] <= x_hi and y_lo <= here[1] <= y_hi and free(here):
+            return [float(v) for v in here]
+        step = 0.6 * float(2.0 * half.max())
+        if x_lo <= x_hi and y_lo <= y_hi and step > 0.0:
+            xs = np.arange(x_lo, x_hi + 1e-9, step)
+            ys = np.arange(y_lo, y_hi + 1e-9, step)
+            grid = np.array([(x, y) for x in xs for y in ys])
+            for xy in grid[np.argsort(np.linalg.norm(grid - here, axis=1), kind="stable")]:
+                if free(xy):
+                    return [float(v) for v in xy]
+        raise NoFreeSpaceError(
+            f"no free spot on the table for {obj_name!r} (size {np.round(2 * half, 3).tolist()}) in x "
+            f"[{x_lo:.2f}, {x_hi:.2f}], y [{y_lo:.2f}, {y_hi:.2f}]; clear some space first"
+        )
+
+    # --- motion ----------------------------------------------------------------------------
+
+    def move_gripper_to(self, obj_name: str, depth: float = 0.01, pointing_to: str = "down") -> None:
+        box = self._box(obj_name)
+        depth = _number(depth, "depth")
+        check_pointing(pointing_to)
+        refusal = self._refusal(obj_name, box)
+        if refusal is not None:
+            raise MotionError(f"move_gripper_to({obj_name!r}) refused: {refusal}")
+        is_handle = self.world.scene_object(obj_name).kind.is_handle
+        if self.embodiment is Embodiment.SUCTION:
+            depth = -0.01 if is_handle else 0.0
+        direction = approach_direction(pointing_to)
+        axis = int(np.argmax(np.abs(direction)))
+        centre, half = box.mean(axis=0), (box[1] - box[0]) / 2.0
+        target = centre + (depth - half[axis]) * direction
+        angle = self._object_yaw(obj_name, box) if self.embodiment is Embodiment.GRIPPER and pointing_to == "down" \
+            else 0.0
+        self._move_to(target, pointing_to, 0.12, angle)
+        self._record("move_gripper_to", obj_name=obj_name, depth=depth, pointing_to=pointing_to)
+
+    def move_to_position(
+        self, pos: list[float], pointing_to: str = "down", lift_clearance: float = 0.12, angle: float = 0.0
+    ) -> None:
+        try:
+            target = np.array([_number(v, "pos entry") for v in pos])
+        except TypeError:
+            raise InvalidArgumentError(f"pos must be [x, y, z], got {pos!r}") from None
+        if target.shape != (3,):
+            raise InvalidArgumentError(f"pos must be [x, y, z], got {pos!r}")
+        check_pointing(pointing_to)
+        clearance = _number(lift_clearance, "lift_clearance")
+        if clearance < 0.0:
+            raise InvalidArgumentError(f"lift_clearance must be >= 0, got {lift_clearance!r}")
+        self._move_to(target, pointing_to, clearance, _number(angle, "angle"))
+        self._record("move_to_position", pos=[float(v) for v in target], pointing_to=pointing_to,
+                     lift_clearance=clearance, angle=float(angle))
+
+    def move_parallel(self, move_dir: str, offset: float, pointing_to: str = "down") -> None:
+        if move_dir not in MOVE_DIRECTIONS:
+            raise InvalidArgumentError(f"move_dir={move_dir!r} is not one of {list(MOVE_DIRECTIONS)}")
+        distance = _number(offset, "offset")
+        if distance <= 0.0:
+            raise InvalidArgumentError(f"offset must be > 0 (metres), got {offset!r}")
+        check_pointing(pointing_to)
+        start_pos, start_rot = self.world.chain.fk(self.world.arm_target)
+        goal = start_pos + distance * np.array(MOVE_DIRECTIONS[move_dir])
+        self._check_above_table(goal)
+        rotation = tool_rotation(pointing_to, tool_yaw(start_rot, self._pointing))
+        execute(self.world, plan_path(self.world, [(goal, rotation)], self.timing), self.timing)
+        self._pointing = pointing_to
+        self._moved = True
+        self._record("move_parallel", move_dir=move_dir, offset=distance, pointing_to=pointing_to)
+
+    # --- finger gripper --------------------------------------------------------------------
+
+    def open_gripper(self) -> None:
+        self._require(Embodiment.GRIPPER, "open_gripper")
+        self._open()
+        self._record("open_gripper")
+
+    def close_gripper(self) -> None:
+        self._require(Embodiment.GRIPPER, "close_gripper")
+        self._close()
+        self._record("close_gripper")
+
+    def grasp_handle(self, handle_name: str) -> None:
+        self._require(Embodiment.GRIPPER, "grasp_handle")
+        self._grasp(handle_name)
+        self._record("grasp_handle", handle_name=handle_name)
+
+    def release_handle(self) -> None:
+        self._require(Embodiment.GRIPPER, "release_handle")
+        self._release()
+        self._record("release_handle")
+
+    # --- vacuum suction --------------------------------------------------------------------
+
+    def activate_vacuum(self) -> None:
+        self._require(Embodiment.SUCTION, "activate_vacuum")
+        self._close()
+        self._record("activate_vacuum")
+
+    def deactivate_vacuum(self) -> None:
+        self._require(Embodiment.SUCTION, "deactivate_vacuum")
+        self._open()
+        self._record("deactivate_vacuum")
+
+    def attach_vacuum_handle(self, handle_name: str) -> None:
+        self._require(Embodiment.SUCTION, "attach_vacuum_handle")
+        self._grasp(handle_name)
+        self._record("attach_vacuum_handle", handle_name=handle_name)
+
+    def detach_vacuum_handle(self) -> None:
+        self._require(Embodiment.SUCTION, "detach_vacuum_handle")
+        self._release()
+        self._record("detach_vacuum_handle")
+
+    # --- internals -------------------------------------------------------------------------
+
+    def _box(self, obj_name: str) -> np.ndarray:
+        if not isinstance(obj_name, str):
+            raise InvalidArgumentError(f"object names are strings, got {obj_name!r}")
+        return self.world.aabb(obj_name)
+
+    def _require(self, embodiment: Embodiment, name: str) -> None:
+        if self.embodiment is not embodiment:
+            have = "a two-finger gripper" if self.embodiment is Embodiment.GRIPPER else "a vacuum suction cup"
+            raise EmbodimentError(
+                f"{name}() needs the {embodiment.value} robot, but this robot has {have}; "
+                f"call {_COUNTERPART[name]}() instead"
+            )
+
+    def _record(self, name: str, **arguments: Any) -> None:
+        if self.keyframe_hook is not None:
+            self.keyframe_hook(ActionCall(name, tuple(arguments.items())))
+
+    def _object_yaw(self, obj_name: str, box: np.ndarray) -> float:
+        """Free objects: their body yaw. Handles: close the fingers across the bar's narrow side."""
+        if self.world.scene_object(obj_name).kind.is_handle:
+            extent = box[1] - box[0]
+            return 0.0 if extent[0] >= extent[1] else math.pi / 2
+        return self.world.body_yaw(obj_name)
+
+    def _refusal(self, obj_name: str, box: np.ndarray) -> str | None:
+        """The reference's feasibility rules; the reason when the target is refused."""
+        kind = self.world.scene_object(obj_name).kind
+        if kind in (ObjectKind.CUBE, ObjectKind.CYLINDER, ObjectKind.FRUIT) and (
+            np.any(box[0, :2] < FLOOR_AABB[0, :2]) or np.any(box[1, :2] > FLOOR_AABB[1, :2])
+        ):
+            return f"{obj_name!r} lies outside the workspace x {FLOOR_AABB[:, 0].tolist()}, y {FLOOR_AABB[:, 1].tolist()}"
+        if kind in (ObjectKind.CUBE, ObjectKind.CYLINDER):
+            for other in self.world.object_names:
+                if other == obj_name or self.world.scene_object(other).kind not in (ObjectKind.CUBE,
+                                                                                     ObjectKind.CYLINDER):
+                    continue
+                above = self.world.aabb(other)
+                if (
+                    _overlap_xy(box, above, OVERLAP_TOLERANCE)
+                    and above[0, 2] >= box[1, 2] - STACK_TOLERANCE
+                    and above[0, 2] > box[0, 2] + STACK_TOLERANCE
+                ):
+                    return f"{other!r} is stacked on {obj_name!r}; move {other!r} away first"
+        if kind is ObjectKind.DRAWER_HANDLE:
+            group = self.world.scene_object(obj_name).group
+            own = self.world.scene_object(obj_name).joint
+            for other in self.world.object_names:
+                drawer = self.world.scene_object(other)
+                if drawer.kind is not ObjectKind.DRAWER or drawer.group != group or drawer.joint == own:
+                    continue
+                cover = self.world.aabb(other)
+                if cover[1, 2] > box[1, 2] and _overlap_xy(box, cover, OVERLAP_TOLERANCE):
+                    return f"{other!r} overhangs {obj_name!r}; close {other!r} first"
+        return None
+
+    def _check_above_table(self, goal: np.ndarray) -> None:
+        if goal[2] < FLOOR_TOP - 0.005:
+            raise MotionError(
+                f"goal {np.round(goal, 3).tolist()} is below the table top (z = {FLOOR_TOP}); choose a higher z"
+            )
+
+    def _move_to(self, target: np.ndarray, pointing_to: str, clearance: float, angle: float) -> None:
+        """Rise, travel and descend to the target, trying the equivalent tool yaws in turn."""
+        self._check_above_table(target)
+        start_pos, start_rot = self.world.chain.fk(self.world.arm_target)
+        old_dir, new_dir = approach_direction(self._pointing), approach_direction(pointing_to)
+        shift = target - start_pos
+        if pointing_to == self._pointing and (
+            np.linalg.norm(shift) < 1e-6 or np.linalg.norm(np.cross(shift / np.linalg.norm(shift), new_dir)) < 0.05
+        ):
+            clearance = 0.0
+        current_yaw = tool_yaw(start_rot, pointing_to)
+        turns = (0.0, math.pi) if self.embodiment is Embodiment.GRIPPER else (0.0, math.pi, math.pi / 2, -math.pi / 2)
+        yaws = sorted((angle + t for t in turns), key=lambda y: _angle_gap(y, current_yaw))
+        if self.embodiment is Embodiment.SUCTION:
+            yaws = [angle + t for t in turns]
+        first_error: MotionError | None = None
+        for yaw in yaws:
+            rotation = tool_rotation(pointing_to, yaw)
+            poses = []
+            if clearance > 0.0 and self._moved:
+                poses.append((start_pos - old_dir * clearance, start_rot))
+            if clearance > 0.0:
+                poses.append((target - new_dir * clearance, rotation))
+            poses.append((target, rotation))
+            try:
+                segments = plan_path(self.world, poses, self.timing)
+            except MotionError as error:
+                first_error = first_error or error
+                continue
+            execute(self.world, segments, self.timing)
+            self._pointing = pointing_to
+            self._moved = True
+            return
+        assert first_error is not None
+        raise first_error
+
+    def _close(self) -> None:
+        self.world.set_gripper_closed(True)
+        self._settle(CLOSE_TIME if self.embodiment is Embodiment.GRIPPER else VACUUM_TIME)
+        if self.world.grasped_handle is not None or self.world.welded is not None:
+            return
+        for name in self.world.object_names:
+            if not self.world.scene_object(name).kind.movable or not self.world.in_hand(name):
+                continue
+            if self.embodiment is Embodiment.GRIPPER and not self.world.touching_tool(name):
+                continue
+            self.world.attach(name)
+            return
+
+    def _open(self) -> None:
+        self.world.detach()
+        self.world.set_gripper_closed(False)
+        self._settle(OPEN_TIME if self.embodiment is Embodiment.GRIPPER else VACUUM_TIME)
+
+    def _grasp(self, handle_name: str) -> None:
+        self._box(handle_name)
+        self.world.grasp_handle(handle_name)
+        self.world.set_gripper_closed(True)
+        self._settle(CLOSE_TIME if self.embodiment is Embodiment.GRIPPER else VACUUM_TIME)
+
+    def _release(self) -> None:
+        if self.world.grasped_handle is None and not self.world.gripper_closed:
+            raise MotionError("nothing to release: no handle is grasped and the gripper is already open")
+        self.world.release_handle()
+        self._open()
+
+    def _settle(self, seconds: float) -> None:
+        self.world.step(max(1, round(seconds / self.world.model.opt.timestep)))

@@ -1,0 +1,1 @@
+"""The scripted expert, one script per subtask (see `nesycr.env.expert`)."""

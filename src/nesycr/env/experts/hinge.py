@@ -1,0 +1,41 @@
+"""Expert for put_in_hinge (facts §3.3): free and open the lid, drop the fruits in, close the lid."""
+
+from __future__ import annotations
+
+from nesycr.env.experts.hand import Hand
+from nesycr.env.tasks.hinge import HingeTask
+
+DROP_ABOVE = 0.03
+
+
+def open_lid(hand: Hand, task: HingeTask) -> None:
+    """Pull the handle up and over the hinge until the lid stands upright."""
+    api = hand.api
+    hand.hold_handle(task.handle)
+    lid = api.get_obj_pos(task.lid)
+    reach = api.get_obj_size(task.lid)[0]
+    api.move_to_position([lid[0] + 0.5 * reach, lid[1], lid[2] + reach], lift_clearance=0.0)
+    hand.release_handle()
+
+
+def close_lid(hand: Hand, task: HingeTask) -> None:
+    """Bring the handle down onto the body's near rim."""
+    api = hand.api
+    hand.hold_handle(task.handle)
+    body = api.get_obj_pos(task.body)
+    size = api.get_obj_size(task.body)
+    api.move_to_position([body[0] - 0.5 * size[0], body[1], body[2] + 0.5 * size[2]], lift_clearance=0.0)
+    hand.release_handle()
+
+
+def solve_hinge(hand: Hand, task: HingeTask) -> None:
+    api = hand.api
+    if task.fruit_on_lid is not None:
+        hand.clear_to_floor(task.fruit_on_lid)
+    if task.lid_starts_closed:
+        open_lid(hand, task)
+    for fruit in task.goal_objects:
+        hand.pick(fruit)
+        body = api.get_obj_pos(task.body)
+        hand.place(fruit, (body[0], body[1]), hand.top(task.body), extra=DROP_ABOVE)
+    close_lid(hand, task)

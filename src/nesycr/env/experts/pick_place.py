@@ -1,0 +1,33 @@
+"""Expert for pick_place (facts §3.1): clear the stack on each cube, then drop the cubes into the box."""
+
+from __future__ import annotations
+
+from nesycr.env.experts.hand import Hand
+from nesycr.env.tasks.pick_place import PickPlaceTask
+
+PLACE_ABOVE = 0.03
+"""Release height above the box rim, in addition to the cube's own height."""
+
+
+def slot_offsets(box_size: list[float]) -> tuple[tuple[float, float], ...]:
+    """Five drop points inside the box: its four quarter points, then its centre.
+
+    The reference cycles four corners, so a fifth cube lands on the first; a fifth slot
+    keeps every cube on the box floor.
+    """
+    qx, qy = box_size[0] / 4.0, box_size[1] / 4.0
+    return ((-qx, -qy), (-qx, qy), (qx, -qy), (qx, qy), (0.0, 0.0))
+
+
+def solve_pick_place(hand: Hand, task: PickPlaceTask) -> None:
+    api = hand.api
+    slots = slot_offsets(api.get_obj_size(task.container))
+    for index, cube in enumerate(task.goal_objects):
+        for above in task.covering(cube):
+            hand.clear_to_floor(above)
+        hand.pick(cube)
+        centre = api.get_obj_pos(task.container)
+        dx, dy = slots[index % len(slots)]
+        rim = hand.top(task.container)
+        api.move_to_position([centre[0] + dx, centre[1] + dy, rim + hand.height(cube) + PLACE_ABOVE])
+        hand.let_go()

@@ -1,0 +1,141 @@
+"""Smooth arm motion to tool targets: plan every segment by IK first, then drive the joints.
+
+A motion is planned completely in numpy before the simulation moves, so an unreachable
+target raises `MotionError` with the world untouched. Each segment follows a straight tool
+path (IK at points a few centimetres apart, orientation interpolated), timed by the
+joints' velocity limits with an ease-in/ease-out profile, then settles.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from nesycr.env.robot.kinematics import VELOCITY_LIMITS, rotation_error
+from nesycr.env.world import World
+from nesycr.errors import MotionError
+
+
+@dataclass(frozen=True)
+class MotionTiming:
+    """Speeds and pauses of the motions (simulated seconds)."""
+
+    min_duration: float = 0.4
+    speed_fraction: float = 0.5
+    """Share of the joint velocity limits a motion may use."""
+    tool_speed: float = 0.3
+    """Top tool speed in m/s."""
+    handle_slowdown: float = 2.0
+    """Motions dragging a handle run this many times slower, so the lid or drawer keeps up."""
+    pause: float = 0.04
+    settle: float = 0.2
+    path_step: float = 0.03
+    """Distance between IK points along a straight segment (m)."""
+    control_every: int = 4
+    """Physics steps between two updates of the joint targets."""
+    blocked_tolerance: float = 0.03
+    """A tool further than this from its goal after settling was blocked (m)."""
+
+
+@dataclass(frozen=True)
+class Segment:
+    """A planned straight tool path as joint waypoints, with the tool goal for the final check."""
+
+    joints: tuple[np.ndarray, ...]
+    goal_pos: np.ndarray
+    tool_length: float
+
+
+def _slerp_rotation(start: np.ndarray, end: np.ndarray, s: float) -> np.ndarray:
+    """Rotation a fraction `s` of the way from `start` to `end` (about the fixed error axis)."""
+    err = rotation_error(end, start)
+    angle = float(np.linalg.norm(err))
+    if angle < 1e-9:
+        return start
+    axis = err / angle
+    rot = np.empty(9)
+    quat = np.empty(4)
+    mujoco.mju_axisAngle2Quat(quat, axis, s * angle)
+    mujoco.mju_quat2Mat(rot, quat)
+    return rot.reshape(3, 3) @ start
+
+
+def plan_segment(
+    world: World,
+    start_q: np.ndarray,
+    goal_pos: np.ndarray,
+    goal_rot: np.ndarray,
+    timing: MotionTiming,
+) -> Segment:
+    """IK along the straight path from the tool pose at `start_q` to the goal pose."""
+    chain = world.chain
+    start_pos, start_rot = chain.fk(start_q)
+    length = float(np.linalg.norm(goal_pos - start_pos))
+    angle = float(np.linalg.norm(rotation_error(goal_rot, start_rot)))
+    count = max(1, math.ceil(max(length / timing.path_step, angle / 0.2)))
+    final = chain.ik(goal_pos, goal_rot, current=start_q)
+    joints = [start_q]
+    q = start_q
+    for k in range(1, count + 1):
+        s = k / count
+        pos = start_pos + s * (goal_pos - start_pos)
+        rot = _slerp_rotation(start_rot, goal_rot, s)
+        result = chain.solve_from(pos, rot, q, iterations=60)
+        if result.position_error > 2e-3 or result.rotation_error > 2e-2 or np.max(np.abs(result.q - q)) > 0.6:
+            # The straight path crosses a limit or a singularity: fall back to the direct joint move.
+            return Segment((start_q, final), goal_pos, length)
+        q = result.q
+        joints.append(q)
+    return Segment(tuple(joints), goal_pos, length)
+
+
+def plan_path(world: World, poses: Sequence[tuple[np.ndarray, np.ndarray]], timing: MotionTiming) -> list[Segment]:
+    """Plan consecutive segments from the arm's current joint targets through `poses`."""
+    q = world.arm_target
+    segments = []
+    for pos, rot in poses:
+        segment = plan_segment(world, q, np.asarray(pos, dtype=float), rot, timing)
+        segments.append(segment)
+        q = segment.joints[-1]
+    return segments
+
+
+def _ease(s: float) -> float:
+    return 2.0 * s * s if s < 0.5 else 1.0 - 2.0 * (1.0 - s) ** 2
+
+
+def execute(world: World, segments: Sequence[Segment], timing: MotionTiming) -> None:
+    """Drive the joint targets through the planned segments, then check the tool got there."""
+    dt = world.model.opt.timestep
+    slow = timing.handle_slowdown if world.grasped_handle is not None else 1.0
+    for index, segment in enumerate(segments):
+        waypoints = np.array(segment.joints)
+        lengths = np.abs(np.diff(waypoints, axis=0))
+        joint_time = float(np.max(lengths.sum(axis=0) / (timing.speed_fraction * VELOCITY_LIMITS)))
+        duration = slow * max(timing.min_duration, joint_time, segment.tool_length / timing.tool_speed)
+        ticks = max(1, math.ceil(duration / (dt * timing.control_every)))
+        cumulative = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(waypoints, axis=0), axis=1))])
+        total = cumulative[-1]
+        for tick in range(1, ticks + 1):
+            if total > 0.0:
+                along = _ease(tick / ticks) * total
+                k = min(int(np.searchsorted(cumulative, along, side="right")) - 1, len(waypoints) - 2)
+                span = cumulative[k + 1] - cumulative[k]
+                frac = 0.0 if span <= 0.0 else (along - cumulative[k]) / span
+                world.set_arm_target(waypoints[k] + frac * (waypoints[k + 1] - waypoints[k]))
+            world.step(timing.control_every)
+        world.set_arm_target(waypoints[-1])
+        last = index == len(segments) - 1
+        world.step(max(1, round((timing.settle if last else timing.pause) / dt)))
+    goal = segments[-1].goal_pos
+    reached, _ = world.tool_pose()
+    miss = float(np.linalg.norm(reached - goal))
+    if miss > timing.blocked_tolerance:
+        raise MotionError(
+            f"the arm was blocked: the tool stopped {miss:.3f} m from its goal {np.round(goal, 3).tolist()} "
+            f"(at {np.round(reached, 3).tolist()}); something is in the way"
+        )

@@ -1,0 +1,1 @@
+"""The robot: the Panda built from its DH table, and its kinematics."""

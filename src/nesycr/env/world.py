@@ -1,0 +1,346 @@
+"""The running world: a compiled scene, its physics state and the robot's attachments.
+
+`World` implements `WorldView` for the observer, the success checks, the primitive API and
+the expert. It owns stepping, so the per-step handle drag and the every-30-steps check hooks
+run whatever moves the simulation.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Protocol
+
+import mujoco
+import numpy as np
+
+from nesycr.embodiment import Embodiment
+from nesycr.env.interfaces import SceneObject
+from nesycr.env.robot.kinematics import HOME, PandaChain
+from nesycr.env.robot.panda import FINGER_RANGE, RobotHandles, robot_handles, weld_name
+from nesycr.errors import EnvError, MotionError, UnknownObjectError
+
+CHECK_INTERVAL = 30
+"""Success checks run every 30 simulation steps, as in the reference."""
+SETTLE_STEPS = 100
+HANDLE_LEASH = 0.1
+"""A grasped handle is let go when the tool point is farther than this from its box centre (m)."""
+HINGE_TORQUE = 1.0
+DRAWER_FORCE = 8.0
+FLOOR_TOP = 0.5
+
+
+class SceneLike(Protocol):
+    """What the world needs from `scene.build_scene`'s result."""
+
+    @property
+    def spec(self) -> mujoco.MjSpec: ...
+
+    @property
+    def objects(self) -> tuple[SceneObject, ...]: ...
+
+    @property
+    def embodiment(self) -> Embodiment: ...
+
+
+@dataclass(frozen=True)
+class WorldEvent:
+    """Something the world did on its own (a handle slipping out of reach), for the record."""
+
+    step: int
+    text: str
+
+
+def did_you_mean(name: str, names: Sequence[str]) -> str:
+    import difflib
+
+    close = difflib.get_close_matches(name, names, n=3)
+    return f"; did you mean {', '.join(repr(c) for c in close)}?" if close else f"; known objects: {list(names)}"
+
+
+class World:
+    """A compiled scene stepping under MuJoCo, with the robot at home and every object settled."""
+
+    def __init__(self, scene: SceneLike, *, timestep: float = 0.002, settle_steps: int = SETTLE_STEPS) -> None:
+        self._scene = scene
+        self._embodiment = Embodiment.parse(scene.embodiment)
+        self.robot: RobotHandles = robot_handles(self._embodiment)
+        self.chain = PandaChain(self._embodiment, base_pos=tuple(scene.spec.body(self.robot.base_body).pos))
+        self.model = scene.spec.compile()
+        self.model.opt.timestep = timestep
+        self.model.opt.integrator = mujoco.mjtIntegrator.mjINTEGRATOR_IMPLICITFAST
+        self.data = mujoco.MjData(self.model)
+        self._objects = {obj.name: obj for obj in scene.objects}
+        self._names = tuple(obj.name for obj in scene.objects)
+        self._geoms = {obj.name: np.array([self.model.geom(g).id for g in obj.geoms], dtype=int)
+                       for obj in scene.objects}
+        self._arm_qpos = np.array([self.model.joint(j).qposadr[0] for j in self.robot.arm_joints])
+        self._arm_dof = np.array([self.model.joint(j).dofadr[0] for j in self.robot.arm_joints])
+        self._arm_act = np.array([self.model.actuator(a).id for a in self.robot.arm_actuators])
+        self._finger_qpos = np.array([self.model.joint(j).qposadr[0] for j in self.robot.finger_joints], dtype=int)
+        self._finger_act = np.array([self.model.actuator(a).id for a in self.robot.finger_actuators], dtype=int)
+        self._tool_site = self.model.site(self.robot.tool_site).id
+        self._tool_body = self.model.body(self.robot.tool_body).id
+        self._link7 = self.model.body(self.robot.link7_body).id
+        self._tool_bodies = {self.model.body(b).id for b in self.robot.bodies[len(self.robot.link_bodies) + 1 :]}
+        self._pads = [self.model.geom(g).id for g in self.robot.finger_pad_geoms]
+        self._check_hooks: list[Callable[[World], None]] = []
+        self._step = 0
+        self._closed = False
+        self._welded: str | None = None
+        self._handle: str | None = None
+        self.events: list[WorldEvent] = []
+        self._aabb_cache: dict[str, np.ndarray] = {}
+        self._aabb_step = -1
+        self.data.qpos[self._arm_qpos] = HOME
+        self.data.ctrl[self._arm_act] = HOME
+        self.data.qpos[self._finger_qpos] = FINGER_RANGE[1]
+        self.data.ctrl[self._finger_act] = FINGER_RANGE[1]
+        mujoco.mj_forward(self.model, self.data)
+        self.step(settle_steps)
+
+    # --- WorldView -------------------------------------------------------------------------
+
+    @property
+    def embodiment(self) -> Embodiment:
+        return self._embodiment
+
+    @property
+    def object_names(self) -> tuple[str, ...]:
+        return self._names
+
+    def scene_object(self, name: str) -> SceneObject:
+        try:
+            return self._objects[name]
+        except KeyError:
+            raise UnknownObjectError(f"{name!r} is not an object of this scene{did_you_mean(name, self._names)}") \
+                from None
+
+    def aabb(self, name: str) -> np.ndarray:
+        if self._aabb_step != self._step:
+            self._aabb_cache.clear()
+            self._aabb_step = self._step
+        cached = self._aabb_cache.get(name)
+        if cached is None:
+            self.scene_object(name)
+            cached = self._geom_box(self._geoms[name])
+            self._aabb_cache[name] = cached
+        return cached.copy()
+
+    def linear_speed(self, name: str) -> float:
+        body = self.model.body(self.scene_object(name).body).id
+        vel = np.empty(6)
+        mujoco.mj_objectVelocity(self.model, self.data, mujoco.mjtObj.mjOBJ_BODY, body, vel, 0)
+        return float(np.linalg.norm(vel[3:]))
+
+    def joint_position(self, name: str) -> float:
+        joint = self._joint_of(name)
+        return float(self.data.qpos[self.model.jnt_qposadr[joint]])
+
+    def joint_range(self, name: str) -> tuple[float, float]:
+        low, high = self.model.jnt_range[self._joint_of(name)]
+        return float(low), float(high)
+
+    def touching_tool(self, name: str) -> bool:
+        """Is any geom of the object in contact with a robot geom of the hand, fingers or cup?"""
+        geoms = set(self._geoms[self.scene_object(name).name].tolist())
+        tool_bodies = self._tool_bodies
+        contacts = self.data.contact[: self.data.ncon]
+        for g1, g2 in zip(contacts.geom1, contacts.geom2, strict=True):
+            if (g1 in geoms and self.model.geom_bodyid[g2] in tool_bodies) or (
+                g2 in geoms and self.model.geom_bodyid[g1] in tool_bodies
+            ):
+                return True
+        return False
+
+    def in_hand(self, name: str) -> bool:
+        box = self.aabb(name)
+        if self._embodiment is Embodiment.GRIPPER:
+            start, end = (self.data.geom_xpos[g] for g in self._pads)
+            return segment_hits_box(start, end, box)
+        tool = self.data.site_xpos[self._tool_site]
+        probe = tool + 0.05 * (tool - self.data.xpos[self._link7])
+        return bool(np.all(probe >= box[0]) and np.all(probe <= box[1]))
+
+    @property
+    def gripper_closed(self) -> bool:
+        return self._closed
+
+    @property
+    def held(self) -> str | None:
+        return self._welded or self._handle
+
+    @property
+    def welded(self) -> str | None:
+        return self._welded
+
+    @property
+    def grasped_handle(self) -> str | None:
+        return self._handle
+
+    @property
+    def step_count(self) -> int:
+        return self._step
+
+    # --- reading the robot -----------------------------------------------------------------
+
+    @property
+    def time(self) -> float:
+        return float(self.data.time)
+
+    @property
+    def arm_q(self) -> np.ndarray:
+        return self.data.qpos[self._arm_qpos].copy()
+
+    @property
+    def arm_target(self) -> np.ndarray:
+        return self.data.ctrl[self._arm_act].copy()
+
+    def tool_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """World position and rotation of the tool point, as MuJoCo last computed them."""
+        return self.data.site_xpos[self._tool_site].copy(), self.data.site_xmat[self._tool_site].reshape(3, 3).copy()
+
+    def body_yaw(self, name: str) -> float:
+        """Yaw of the object's body from its quaternion (rotation about world z)."""
+        w, x, y, z = self.data.xquat[self.model.body(self.scene_object(name).body).id]
+        return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+    # --- acting ----------------------------------------------------------------------------
+
+    def add_check_hook(self, hook: Callable[[World], None]) -> None:
+        """Call `hook(world)` every 30 steps from now on (the success checks attach here)."""
+        self._check_hooks.append(hook)
+
+    def set_arm_target(self, q: Sequence[float]) -> None:
+        self.data.ctrl[self._arm_act] = np.asarray(q, dtype=float)
+
+    def set_gripper_closed(self, closed: bool) -> None:
+        """The software flag (also the vacuum's), and the finger targets on the gripper."""
+        self._closed = closed
+        if self._finger_act.size:
+            self.data.ctrl[self._finger_act] = FINGER_RANGE[0] if closed else FINGER_RANGE[1]
+
+    def step(self, n: int = 1) -> None:
+        for _ in range(n):
+            self._drag_handle()
+            mujoco.mj_step(self.model, self.data)
+            self._step += 1
+            if self._step % CHECK_INTERVAL == 0:
+                for hook in self._check_hooks:
+                    hook(self)
+
+    def attach(self, name: str) -> None:
+        """Weld a movable object to the tool at its current relative pose."""
+        obj = self.scene_object(name)
+        if self._welded is not None:
+            raise MotionError(f"cannot attach {name!r}: {self._welded!r} is already attached; release it first")
+        if not obj.kind.movable:
+            raise MotionError(f"cannot attach {name!r}: a {obj.kind.value} is fixed to the scene, not a free object")
+        eq = self._weld_id(obj)
+        body = self.model.body(obj.body).id
+        inverse = np.empty(4)
+        mujoco.mju_negQuat(inverse, self.data.xquat[body])
+        rel_pos = np.empty(3)
+        mujoco.mju_rotVecQuat(rel_pos, self.data.xpos[self._tool_body] - self.data.xpos[body], inverse)
+        rel_quat = np.empty(4)
+        mujoco.mju_mulQuat(rel_quat, inverse, self.data.xquat[self._tool_body])
+        self.model.eq_data[eq, :] = 0.0
+        self.model.eq_data[eq, 3:6] = rel_pos
+        self.model.eq_data[eq, 6:10] = rel_quat
+        self.model.eq_data[eq, 10] = 1.0
+        self.data.eq_active[eq] = 1
+        self._welded = name
+
+    def detach(self) -> None:
+        """Drop the welded object, if any."""
+        if self._welded is not None:
+            self.data.eq_active[self._weld_id(self.scene_object(self._welded))] = 0
+            self._welded = None
+
+    def tool_to_handle(self, name: str) -> float:
+        box = self.aabb(name)
+        return float(np.linalg.norm(self.data.site_xpos[self._tool_site] - box.mean(axis=0)))
+
+    def grasp_handle(self, name: str) -> None:
+        obj = self.scene_object(name)
+        if not obj.kind.is_handle or obj.joint is None:
+            raise MotionError(f"{name!r} is a {obj.kind.value}, not a handle on a joint; grasp a *_handle object")
+        if self._welded is not None:
+            raise MotionError(f"cannot grasp {name!r} while holding {self._welded!r}; release it first")
+        distance = self.tool_to_handle(name)
+        if distance > HANDLE_LEASH:
+            raise MotionError(
+                f"handle {name!r} is {distance:.3f} m from the tool point (at most {HANDLE_LEASH} m); "
+                f"move the gripper to the handle first"
+            )
+        self._handle = name
+
+    def release_handle(self) -> None:
+        """Stop dragging the handle (the fingers stay as they are)."""
+        self._handle = None
+        self.data.qfrc_applied[:] = 0.0
+
+    # --- internals -------------------------------------------------------------------------
+
+    def _joint_of(self, name: str) -> int:
+        obj = self.scene_object(name)
+        if obj.joint is None:
+            raise EnvError(f"{name!r} ({obj.kind.value}) has no joint; only lids, drawers and their handles do")
+        return int(self.model.joint(obj.joint).id)
+
+    def _weld_id(self, obj: SceneObject) -> int:
+        try:
+            return int(self.model.equality(weld_name(obj.body)).id)
+        except KeyError:
+            raise EnvError(
+                f"no weld for body {obj.body!r} of {obj.name!r}: the scene must call add_welds for every movable body"
+            ) from None
+
+    def _geom_box(self, geoms: np.ndarray) -> np.ndarray:
+        local = self.model.geom_aabb[geoms]
+        rot = self.data.geom_xmat[geoms].reshape(-1, 3, 3)
+        centre = self.data.geom_xpos[geoms] + np.einsum("gij,gj->gi", rot, local[:, :3])
+        half = np.einsum("gij,gj->gi", np.abs(rot), local[:, 3:])
+        return np.stack([(centre - half).min(axis=0), (centre + half).max(axis=0)])
+
+    def _drag_handle(self) -> None:
+        """Pull the grasped handle's joint toward the tool; let go beyond the leash."""
+        if self._handle is None:
+            return
+        obj = self.scene_object(self._handle)
+        assert obj.joint is not None
+        joint = self.model.joint(obj.joint).id
+        dof = self.model.jnt_dofadr[joint]
+        handle = self.aabb(self._handle).mean(axis=0)
+        tool = self.data.site_xpos[self._tool_site]
+        offset = tool - handle
+        distance = float(np.linalg.norm(offset))
+        if distance > HANDLE_LEASH:
+            self.events.append(WorldEvent(self._step, f"released {self._handle} (tool {distance:.3f} m away)"))
+            self.release_handle()
+            return
+        axis = self.data.xaxis[joint]
+        if self.model.jnt_type[joint] == mujoco.mjtJoint.mjJNT_HINGE:
+            turn = float(np.dot(axis, np.cross(handle - self.data.xanchor[joint], offset)))
+            self.data.qfrc_applied[dof] = math.copysign(HINGE_TORQUE, turn) if abs(turn) > 1e-9 else 0.0
+        else:
+            unit = offset / distance if distance > 1e-9 else np.zeros(3)
+            self.data.qfrc_applied[dof] = DRAWER_FORCE * float(np.dot(axis, unit))
+
+
+def segment_hits_box(start: np.ndarray, end: np.ndarray, box: np.ndarray) -> bool:
+    """Slab test: does the segment start-end meet the axis-aligned box [min, max]?"""
+    direction = end - start
+    t0, t1 = 0.0, 1.0
+    for axis in range(3):
+        if abs(direction[axis]) < 1e-12:
+            if start[axis] < box[0, axis] or start[axis] > box[1, axis]:
+                return False
+            continue
+        a = (box[0, axis] - start[axis]) / direction[axis]
+        b = (box[1, axis] - start[axis]) / direction[axis]
+        t0, t1 = max(t0, min(a, b)), min(t1, max(a, b))
+        if t0 > t1:
+            return False
+    return True

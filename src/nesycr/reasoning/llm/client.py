@@ -1,0 +1,208 @@
+"""The transport: one request to an OpenAI-compatible server through the `openai` SDK.
+
+The SDK's own retries are switched off so that the policy is ours and visible: a bounded
+number of retries after a 429, 408/409, a 5xx, a read timeout, a dropped connection or a
+body with no answer, waiting the server's Retry-After when it sends one (capped) and an
+exponential backoff when it does not. A 400/422 on part of a request is not retried but
+returned as a `Rejection` (the output format, or a parameter the server does not take) so
+the caller can fall back. Everything else is an `EndpointError` that says what to check.
+"""
+
+from __future__ import annotations
+
+import email.utils
+import math
+import os
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from datetime import UTC, datetime
+from typing import Any
+
+from nesycr.errors import EndpointError
+from nesycr.reasoning.llm.request import ChatReply, ChatRequest, Rejection
+from nesycr.reasoning.llm.settings import LLMSettings, OutputMode
+
+FORMAT_WORDS = ("response_format", "json_schema", "json_object", "schema", "json", "structured", "grammar")
+
+
+@dataclass(frozen=True)
+class _Fault:
+    """A failure worth retrying, with the wait the server asked for."""
+
+    description: str
+    retry_after: float | None = None
+
+
+class ChatClient:
+    """Sends `ChatRequest`s; built lazily, so a replayed run needs no key and no server."""
+
+    def __init__(
+        self,
+        settings: LLMSettings,
+        *,
+        environ: Mapping[str, str] | None = None,
+        sleep: Callable[[float], None] = time.sleep,
+        clock: Callable[[], float] = time.monotonic,
+    ) -> None:
+        self.settings = settings
+        self._environ = os.environ if environ is None else environ
+        self._sleep = sleep
+        self._clock = clock
+        self._sdk: Any = None
+
+    def _client(self) -> Any:
+        if self._sdk is None:
+            try:
+                import openai
+            except ImportError:
+                from nesycr.errors import ConfigError
+
+                raise ConfigError(
+                    "the VLM reasoner needs the openai package: pip install 'nesycr[llm]'"
+                ) from None
+            s = self.settings
+            self._sdk = openai.OpenAI(
+                api_key=s.resolve_api_key(self._environ),
+                base_url=s.base_url,
+                timeout=openai.Timeout(s.timeout_s, connect=s.connect_timeout_s),
+                max_retries=0,
+            )
+        return self._sdk
+
+    def send(self, request: ChatRequest) -> ChatReply | Rejection:
+        """The answer, or the server's refusal of part of the request; `EndpointError` otherwise."""
+        client = self._client()
+        start = self._clock()
+        faults: list[str] = []
+        for attempt in range(self.settings.max_retries + 1):
+            outcome = self._attempt(client, request)
+            if not isinstance(outcome, _Fault):
+                if isinstance(outcome, ChatReply):
+                    return ChatReply(
+                        text=outcome.text,
+                        input_tokens=outcome.input_tokens,
+                        output_tokens=outcome.output_tokens,
+                        seconds=self._clock() - start,
+                        finish_reason=outcome.finish_reason,
+                        retries=attempt,
+                    )
+                return outcome
+            faults.append(outcome.description)
+            if attempt < self.settings.max_retries:
+                self._sleep(self._delay(attempt, outcome.retry_after))
+        where = self.settings.base_url or "the OpenAI API"
+        raise EndpointError(
+            f"stage {request.stage!r}: {where} failed {len(faults)} time(s) for model {request.model!r}; "
+            f"last: {faults[-1]}. Check that the server is up and not overloaded, or raise max_retries / "
+            "timeout_s."
+        )
+
+    def _delay(self, attempt: int, retry_after: float | None) -> float:
+        s = self.settings
+        if retry_after is not None:
+            return min(retry_after, s.retry_after_max_s)
+        return float(min(s.backoff_max_s, s.backoff_s * (2**attempt)))
+
+    def _attempt(self, client: Any, request: ChatRequest) -> ChatReply | Rejection | _Fault:
+        import openai
+
+        try:
+            completion = client.chat.completions.create(**request.body())
+        except openai.APITimeoutError:
+            return _Fault(f"no answer within the read timeout of {self.settings.timeout_s:g} s")
+        except openai.APIConnectionError as exc:
+            return _Fault(f"connection failed or dropped ({_cause(exc)})")
+        except openai.APIStatusError as exc:
+            return self._status(exc, request)
+        return _reply(completion)
+
+    def _status(self, exc: Any, request: ChatRequest) -> Rejection | _Fault:
+        status = int(exc.status_code)
+        detail = _detail(exc)
+        if status in (408, 409, 429) or status >= 500:
+            return _Fault(f"HTTP {status}: {detail}", _retry_after(exc.response.headers))
+        if status in (400, 422):
+            lowered = detail.lower()
+            for name in request.params:
+                if name in lowered:
+                    return Rejection("parameter", name, f"HTTP {status}: {detail}")
+            if request.mode is not OutputMode.TEXT:
+                return Rejection("format", "", f"HTTP {status}: {detail}")
+            raise EndpointError(
+                f"stage {request.stage!r}: the server refused the request (HTTP {status}: {detail}); "
+                "check the model name, the prompt length and the parameters"
+            )
+        if status in (401, 403):
+            raise EndpointError(
+                f"the server refused the API key (HTTP {status}: {detail}): set {self.settings.api_key_env} "
+                "to a valid key"
+            )
+        if status == 404:
+            raise EndpointError(
+                f"not found (HTTP 404: {detail}): check the model name {request.model!r} and the base URL "
+                f"{self.settings.base_url!r} (an OpenAI-compatible base URL usually ends in /v1)"
+            )
+        raise EndpointError(f"stage {request.stage!r}: unexpected HTTP {status} from the server: {detail}")
+
+
+def _reply(completion: Any) -> ChatReply | _Fault:
+    choices = getattr(completion, "choices", None)
+    if not choices:
+        return _Fault("the server's body held no answer (no choices)")
+    message = choices[0].message
+    text = message.content if message is not None and message.content is not None else ""
+    if not text and message is not None and getattr(message, "refusal", None):
+        text = str(message.refusal)
+    usage = getattr(completion, "usage", None)
+    return ChatReply(
+        text=text,
+        input_tokens=int(getattr(usage, "prompt_tokens", 0) or 0),
+        output_tokens=int(getattr(usage, "completion_tokens", 0) or 0),
+        finish_reason=str(choices[0].finish_reason or ""),
+    )
+
+
+def _detail(exc: Any) -> str:
+    body = getattr(exc, "body", None)
+    if isinstance(body, dict):
+        error = body.get("error", body)
+        if isinstance(error, dict) and error.get("message"):
+            return str(error["message"])[:500]
+        return str(error)[:500]
+    return str(getattr(exc, "message", exc))[:500]
+
+
+def _cause(exc: BaseException) -> str:
+    inner = exc.__cause__ or exc.__context__
+    return f"{type(inner).__name__}: {inner}" if inner is not None else str(exc)
+
+
+def _seconds(raw: str | None, scale: float = 1.0) -> float | None:
+    """A non-negative finite number of seconds, or None when the header is absent or not a number."""
+    if not raw:
+        return None
+    try:
+        value = float(raw) / scale
+    except ValueError:
+        return None
+    return value if math.isfinite(value) and value >= 0 else None
+
+
+def _retry_after(headers: Mapping[str, str]) -> float | None:
+    """Seconds from `retry-after-ms`, or `retry-after` as seconds or an HTTP date; None if absent."""
+    value = _seconds(headers.get("retry-after-ms"), 1000.0)
+    if value is None:
+        value = _seconds(headers.get("retry-after"))
+    if value is not None:
+        return value
+    raw = headers.get("retry-after")
+    if not raw:
+        return None
+    try:
+        when = email.utils.parsedate_to_datetime(raw)
+    except (TypeError, ValueError):
+        return None
+    if when.tzinfo is None:
+        when = when.replace(tzinfo=UTC)
+    return max(0.0, (when - datetime.now(UTC)).total_seconds())

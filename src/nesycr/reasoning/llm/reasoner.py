@@ -1,0 +1,242 @@
+"""`LLMReasoner`: the Reasoner protocol answered by a vision-language model.
+
+Each stage renders its prompt file, asks the endpoint (cache, then server), and parses
+the answer into the protocol's typed value. An answer that does not parse or names what
+does not exist is sent back with the exact problem, up to `max_reasks` times; after that
+the stage fails with `AnswerError`, and a server that cannot answer fails it with
+`EndpointError`. Both are `ReasonerError`s the pipeline records. Every answer's tokens,
+seconds, re-asks, retries and cache hits are added to that stage's `StageUsage`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from types import MappingProxyType
+from typing import TypeVar
+
+from nesycr.errors import AnswerError, ParseError, ReasonerError, SymbolicError
+from nesycr.reasoning.llm import stages
+from nesycr.reasoning.llm.endpoint import Endpoint
+from nesycr.reasoning.llm.parsing import parse_code, parse_goal, parse_patch, parse_state, parse_transition
+from nesycr.reasoning.llm.prompts import COMMON, PromptBook
+from nesycr.reasoning.llm.request import ChatReply, Message, text_message, user_message
+from nesycr.reasoning.llm.schemas import (
+    Answer,
+    CodeAnswer,
+    GoalAnswer,
+    PatchAnswer,
+    StateAnswer,
+    TransitionAnswer,
+    field_guide,
+    strict_schema,
+)
+from nesycr.reasoning.llm.settings import LLMSettings, OutputMode
+from nesycr.reasoning.llm.vocabulary import Vocabulary
+from nesycr.reasoning.protocol import (
+    STAGES,
+    CodeRequest,
+    GoalRequest,
+    Image,
+    ObservationRequest,
+    PatchRequest,
+    StageUsage,
+    TransitionRequest,
+)
+from nesycr.symbolic.atoms import Literal, State
+from nesycr.symbolic.operators import Operator
+from nesycr.symbolic.patch import Patch
+
+T = TypeVar("T")
+ANSWER_PROBLEMS = (AnswerError, ParseError, SymbolicError)
+ECHO_LIMIT = 8000
+"""How much of a refused answer is repeated back to the model on a re-ask."""
+
+
+@dataclass(frozen=True)
+class CallRecord:
+    """One answer obtained for a stage: what it cost and whether it was usable."""
+
+    stage: str
+    attempt: int
+    input_tokens: int
+    output_tokens: int
+    seconds: float
+    cached: bool
+    retries: int
+    problem: str = ""
+    """Why the answer was refused; empty when it was used."""
+
+
+class LLMReasoner:
+    """NeSyCR's neural side behind any OpenAI-compatible chat endpoint."""
+
+    name = "llm"
+
+    def __init__(self, settings: LLMSettings, *, endpoint: Endpoint | None = None) -> None:
+        self.settings = settings
+        self.endpoint = endpoint if endpoint is not None else Endpoint(settings)
+        self.prompts = PromptBook()
+        self._usage: dict[str, StageUsage] = {stage: StageUsage() for stage in STAGES}
+        self._records: list[CallRecord] = []
+
+    # ------------------------------------------------------------ the protocol
+
+    def label_transition(self, request: TransitionRequest) -> Operator:
+        vocabulary = Vocabulary.of(request.predicates, request.objects)
+        values = stages.transition_values(request, self.prompts[COMMON])
+        return self._run(
+            "label_transition",
+            "label_transition",
+            TransitionAnswer,
+            values,
+            request.images,
+            lambda text: parse_transition(text, vocabulary, self.settings.max_answer_chars),
+        )
+
+    def translate_observation(self, request: ObservationRequest) -> State:
+        mode = self.settings.reference_states
+        if request.reference_state is not None and mode == "use":
+            return request.reference_state
+        vocabulary = Vocabulary.of(request.predicates, request.objects)
+        prompt = "translate_target" if stages.is_target(request) else "translate_observation"
+        values = stages.observation_values(request, self.prompts[COMMON], show_reference=mode == "show")
+        return self._run(
+            "translate_observation",
+            prompt,
+            StateAnswer,
+            values,
+            request.images,
+            lambda text: parse_state(text, vocabulary, self.settings.max_answer_chars),
+        )
+
+    def propose_goal(self, request: GoalRequest) -> tuple[Literal, ...] | None:
+        vocabulary = Vocabulary.of(request.predicates, request.objects)
+        return self._run(
+            "propose_goal",
+            "propose_goal",
+            GoalAnswer,
+            stages.goal_values(request),
+            (),
+            lambda text: parse_goal(text, vocabulary, self.settings.max_answer_chars),
+        )
+
+    def propose_patch(self, request: PatchRequest) -> Patch:
+        vocabulary = Vocabulary.of(request.predicates, request.objects)
+        procedure = stages.patch_procedure(request)
+        return self._run(
+            "propose_patch",
+            "propose_patch",
+            PatchAnswer,
+            stages.patch_values(request),
+            request.images,
+            lambda text: parse_patch(text, vocabulary, procedure, self.settings.max_answer_chars),
+        )
+
+    def write_code(self, request: CodeRequest) -> str:
+        values = stages.code_values(request, self.prompts[COMMON])
+        return self._run(
+            "write_code",
+            "write_code",
+            CodeAnswer,
+            values,
+            (),
+            lambda text: parse_code(text, self.settings.max_answer_chars),
+        )
+
+    def usage(self) -> Mapping[str, StageUsage]:
+        return MappingProxyType(dict(self._usage))
+
+    def records(self) -> tuple[CallRecord, ...]:
+        """Every answer obtained so far, in order, with its cost and why it was refused if it was."""
+        return tuple(self._records)
+
+    # ------------------------------------------------------------ the stage loop
+
+    def _system(self, prompt: str, model: type[Answer], mode: OutputMode) -> str:
+        template = self.prompts[prompt]
+        if mode is OutputMode.TEXT:
+            form = template.render("text answer", {})
+        else:
+            form = self.prompts[COMMON].render("json answer", {"fields": field_guide(model)})
+        return template.render("system", {}) + "\n\n" + form
+
+    def _run(
+        self,
+        stage: str,
+        prompt: str,
+        model: type[Answer],
+        values: Mapping[str, str],
+        images: Sequence[Image],
+        parse: Callable[[str], T],
+    ) -> T:
+        user = self.prompts[prompt].render("user", values)
+        sent_images = tuple(images) if self.settings.images else ()
+        schema = strict_schema(model)
+        turns: list[Message] = []
+        problem = ""
+        for attempt in range(self.settings.max_reasks + 1):
+            base = (user_message(user, sent_images), *turns)
+
+            def render(mode: OutputMode, base: tuple[Message, ...] = base) -> tuple[Message, ...]:
+                return (text_message("system", self._system(prompt, model, mode)), *base)
+
+            try:
+                reply = self.endpoint.ask(stage, render, schema)
+            except ReasonerError:
+                self._add(stage, StageUsage(failures=1))
+                raise
+            try:
+                value = parse(reply.text)
+            except ANSWER_PROBLEMS as exc:
+                problem = str(exc)
+                if reply.finish_reason == "length":
+                    problem += " (the answer was cut off at the output token limit: answer more briefly)"
+                self._account(stage, attempt, reply, problem)
+                turns += [
+                    text_message("assistant", _echo(reply.text)),
+                    text_message("user", self.prompts[COMMON].render("reask", {"error": problem})),
+                ]
+                continue
+            self._account(stage, attempt, reply, "")
+            return value
+        self._add(stage, StageUsage(failures=1))
+        raise AnswerError(
+            f"stage {stage}: no usable answer in {self.settings.max_reasks + 1} tries from model "
+            f"{self.settings.model!r}; the last problem: {problem}"
+        )
+
+    def _account(self, stage: str, attempt: int, reply: ChatReply, problem: str) -> None:
+        self._records.append(
+            CallRecord(
+                stage,
+                attempt,
+                reply.input_tokens,
+                reply.output_tokens,
+                reply.seconds,
+                reply.cached,
+                reply.retries,
+                problem,
+            )
+        )
+        self._add(
+            stage,
+            StageUsage(
+                calls=1,
+                input_tokens=reply.input_tokens,
+                output_tokens=reply.output_tokens,
+                seconds=reply.seconds,
+                reasks=1 if attempt > 0 else 0,
+                cached=1 if reply.cached else 0,
+                retries=reply.retries,
+            ),
+        )
+
+    def _add(self, stage: str, usage: StageUsage) -> None:
+        self._usage[stage] = self._usage.get(stage, StageUsage()) + usage
+
+
+def _echo(text: str) -> str:
+    if len(text) <= ECHO_LIMIT:
+        return text
+    return text[:ECHO_LIMIT] + f"\n[... {len(text) - ECHO_LIMIT} more characters not repeated]"

@@ -1,0 +1,178 @@
+"""Each stage's prompt values, built from the protocol's request and nothing else.
+
+One function per stage turns a frozen request into the strings its prompt file's
+placeholders name. Adding a stage: a prompt file in `reasoning/prompts/`, a builder here,
+an answer model in `schemas.py`, a parser in `parsing.py`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+
+from nesycr.embodiment import Embodiment
+from nesycr.reasoning.llm.prompts import PromptTemplate
+from nesycr.reasoning.protocol import (
+    CodeRequest,
+    GoalRequest,
+    ObservationRequest,
+    PatchRequest,
+    TransitionRequest,
+)
+from nesycr.symbolic.atoms import Atom, Literal, State
+from nesycr.symbolic.operators import Operator
+from nesycr.symbolic.text import format_operator, format_operators, format_state
+
+NONE = "None"
+TARGET_PURPOSES = ("target", "counterfactual", "deployment")
+
+
+def _objects(objects: Iterable[str]) -> str:
+    return ", ".join(objects) or NONE
+
+
+def _state(state: Iterable[Atom]) -> str:
+    return format_state(state) or NONE
+
+
+def _literals(literals: Sequence[Literal]) -> str:
+    return "\n".join(f"- {lit}" for lit in literals) or NONE
+
+
+def _blocks(operators: Sequence[Operator]) -> str:
+    return format_operators(operators) or NONE
+
+
+def _feedback(forms: PromptTemplate, feedback: str) -> str:
+    return "\n" + forms.render("feedback", {"feedback": feedback.strip()}) + "\n" if feedback.strip() else ""
+
+
+def embodiment_text(embodiment: Embodiment) -> str:
+    if embodiment is Embodiment.GRIPPER:
+        return "a two-finger gripper, (FingerGripper); its predicates are the Gripper... ones"
+    return "a vacuum suction cup, (VacuumSuction); its predicates are the Vacuum... ones"
+
+
+def difference(before: State, after: State) -> str:
+    added = [f"(+) {a}" for a in sorted(after - before)]
+    removed = [f"(-) {a}" for a in sorted(before - after)]
+    return "\n".join(added + removed) or "(no atom changed)"
+
+
+def transition_values(request: TransitionRequest, forms: PromptTemplate) -> dict[str, str]:
+    return {
+        "predicates": request.predicates.glossary(),
+        "instruction": request.instruction.strip(),
+        "objects": _objects(request.objects),
+        "index": str(request.index),
+        "before": _state(request.before),
+        "after": _state(request.after),
+        "difference": difference(request.before, request.after),
+        "feedback": _feedback(forms, request.feedback),
+    }
+
+
+def is_target(request: ObservationRequest) -> bool:
+    """Whether the request asks for the counterfactual initial state of the deployment scene."""
+    purpose = request.purpose.lower()
+    return any(word in purpose for word in TARGET_PURPOSES)
+
+
+def observation_values(
+    request: ObservationRequest, forms: PromptTemplate, show_reference: bool
+) -> dict[str, str]:
+    observed = ""
+    if show_reference and request.reference_state is not None:
+        observed = (
+            "\nAtoms reported by the scene's state observer (check them against the images, and complete "
+            "them):\n" + _state(request.reference_state) + "\n"
+        )
+    context = f"\nContext: {request.context.strip()}\n" if request.context.strip() else ""
+    return {
+        "predicates": request.predicates.glossary(),
+        "instruction": request.instruction.strip(),
+        "objects": _objects(request.objects),
+        "context": context,
+        "observed": observed,
+        "feedback": _feedback(forms, request.feedback),
+    }
+
+
+def goal_values(request: GoalRequest) -> dict[str, str]:
+    final = request.states[-1] if request.states else frozenset()
+    return {
+        "predicates": request.predicates.glossary(),
+        "instruction": request.instruction.strip(),
+        "objects": _objects(request.objects),
+        "operators": _blocks(request.operators),
+        "final_state": _state(final),
+        "default_goal": _literals(request.default_goal),
+    }
+
+
+def _history(request: PatchRequest) -> str:
+    if not request.history:
+        return ""
+    lines = ["", "Earlier proposals for this plan and what became of them:"]
+    for number, attempt in enumerate(request.history, start=1):
+        if attempt.patch is None:
+            lines.append(f"{number}. (no usable patch) -> {attempt.verdict}")
+            continue
+        lines.append(
+            f"{number}. SEARCH:\n{attempt.patch.search or NONE}\nREPLACE:\n{attempt.patch.replace or NONE}"
+        )
+        lines.append(f"   -> {attempt.verdict}")
+    return "\n".join(lines) + "\n"
+
+
+def _kinds(operators: Sequence[Operator]) -> str:
+    seen: dict[str, Operator] = {}
+    for op in operators:
+        seen.setdefault(op.name, op)
+    return _blocks(tuple(seen.values()))
+
+
+def patch_procedure(request: PatchRequest) -> tuple[Operator, ...]:
+    failing = (request.failing,) if request.failing is not None else ()
+    return (*request.executed, *failing, *request.remaining)
+
+
+def patch_values(request: PatchRequest) -> dict[str, str]:
+    failing = (
+        format_operator(request.failing)
+        if request.failing is not None
+        else "None: every action can be executed, but the plan ends before the goal holds; "
+        "extend it (SEARCH the last action and REPLACE it with itself followed by the missing actions)"
+    )
+    return {
+        "predicates": request.predicates.glossary(),
+        "instruction": request.instruction.strip(),
+        "objects": _objects(request.objects),
+        "embodiment": embodiment_text(request.embodiment),
+        "executed": _blocks(request.executed),
+        "failing": failing,
+        "remaining": _blocks(request.remaining),
+        "state": _state(request.state),
+        "violated": _literals(request.violated),
+        "goal": _literals(request.goal),
+        "unmet_goal": _literals(request.unmet_goal),
+        "demonstration": _kinds(request.demonstration),
+        "history": _history(request),
+    }
+
+
+def code_values(request: CodeRequest, forms: PromptTemplate) -> dict[str, str]:
+    steps = [
+        f"{i}. {op.name}" + (f": {op.description}" if op.description else "")
+        for i, op in enumerate(request.procedure, start=1)
+    ]
+    procedure = "\n".join(steps) or NONE
+    if request.procedure:
+        procedure += "\n\nEach action with its preconditions and effects:\n" + _blocks(request.procedure)
+    return {
+        "api_reference": request.api_reference.strip(),
+        "instruction": request.instruction.strip(),
+        "objects": _objects(request.objects),
+        "embodiment": embodiment_text(request.embodiment),
+        "procedure": procedure,
+        "feedback": _feedback(forms, request.feedback),
+    }

@@ -1,0 +1,388 @@
+"""The offline code writer: one policy program from an adapted procedure, operator by operator.
+
+It stands in for the VLM's code synthesis. It reads only the request: each operator's
+effects (what must become true) and the objects they name, and the target end effector.
+Effects are compiled in a fixed order (approach, grasp, motion, release), each into calls
+of the target's primitives; every geometric decision (where a free spot is, which way a
+drawer slides, where a lid's hinge is) is left to the program, which reads positions and
+sizes fresh right before each motion. Object names are only passed through, so renaming
+every object renames the program and changes nothing else. An effect it cannot compile
+is a `ReasonerError` naming the operator and the effect, never a skipped step.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+
+from nesycr.embodiment import Embodiment
+from nesycr.errors import ReasonerError
+from nesycr.reasoning.offline.codegen_helpers import HELPERS, helper_source
+from nesycr.reasoning.offline.families import OPENNESS, PHYSICAL, Family, family_of
+from nesycr.reasoning.protocol import CodeRequest
+from nesycr.symbolic.atoms import Atom
+from nesycr.symbolic.operators import Operator
+
+RELEASE_CALL = {Embodiment.GRIPPER: "open_gripper()", Embodiment.SUCTION: "deactivate_vacuum()"}
+ENGAGE_CALL = {Embodiment.GRIPPER: "close_gripper()", Embodiment.SUCTION: "activate_vacuum()"}
+GRASP_HANDLE = {Embodiment.GRIPPER: "grasp_handle", Embodiment.SUCTION: "attach_vacuum_handle"}
+RELEASE_HANDLE = {Embodiment.GRIPPER: "release_handle()", Embodiment.SUCTION: "detach_vacuum_handle()"}
+
+LIFT = 0.10
+"""How far a held object is raised straight up when an operator only takes it off its support."""
+RETREAT = 0.05
+"""How far the tool backs up when an operator only ends its surrounding or alignment."""
+SWEEP_DEPTH_DIVISOR = 1.3
+"""A gripper approach for a push goes h / 1.3 below the top, as the reference expert's does (grasp: h / 2)."""
+
+
+def write_program(request: CodeRequest) -> str:
+    """The policy program for `request.procedure` on `request.embodiment`, deterministically."""
+    return _Writer(request).write()
+
+
+@dataclass
+class _Tool:
+    """What the program has done to the end effector so far, as the writer tracks it."""
+
+    near: str | None = None
+    held: str | None = None
+    at: str | None = None
+    """The destination the held object has already been carried to."""
+    slots: dict[str, int] = field(default_factory=dict)
+
+
+@dataclass
+class _Step:
+    """One operator's share of the program and which of its added atoms that share explains."""
+
+    lines: list[str] = field(default_factory=list)
+    explained: set[Atom] = field(default_factory=set)
+
+
+class _Writer:
+    def __init__(self, request: CodeRequest) -> None:
+        self.request = request
+        self.embodiment = Embodiment.parse(request.embodiment)
+        self.family = family_of(self.embodiment)
+        self.procedure: tuple[Operator, ...] = tuple(request.procedure)
+        self.handles = _handles(self.procedure, self.family)
+        self.tool = _Tool()
+        self.used: set[str] = set()
+
+    def write(self) -> str:
+        body: list[str] = []
+        for index, op in enumerate(self.procedure):
+            body.append("")
+            body.append(f"# {index + 1}. {op.name}")
+            body.extend(self._operator(index, op))
+        header = [f"# Policy for the {self.embodiment.value} robot, written by the offline code writer."]
+        header += [f"# Instruction: {line}" for line in self.request.instruction.strip().splitlines()]
+        if not self.procedure:
+            header.append("# The procedure is empty: there is nothing to do.")
+        helpers = [helper_source(name, self.embodiment) for name in HELPERS if name in self._closure()]
+        parts = ["\n".join(header), *helpers, "\n".join(body).strip("\n")]
+        return "\n\n\n".join(p for p in parts if p) + "\n"
+
+    def _closure(self) -> set[str]:
+        names = set(self.used)
+        for name in HELPERS:
+            if name in names:
+                names.update(HELPERS[name])
+        return names
+
+    # -- one operator ----------------------------------------------------------------
+
+    def _operator(self, index: int, op: Operator) -> list[str]:
+        self._check_effects(op)
+        fam = self.family
+        adds = op.add
+        step = _Step()
+        opens = any(a.predicate == fam.free for a in adds)
+        releasing = self._released(op, opens)
+        self._approach_step(index, op, releasing, step)
+        self._grasp_step(index, op, step)
+        moved = self._motion_step(index, op, releasing, step)
+        if releasing is not None or opens or moved == "coarse":
+            self._release_step(op, releasing, step)
+        if not step.lines and self._only_unsurrounds(op):
+            step.lines.append(f'move_parallel("up", {RETREAT})')
+            self.tool.near = None
+        unexplained = sorted(adds - step.explained)
+        if unexplained:
+            raise ReasonerError(
+                f"operator {op.name}: the code writer cannot compile the effect {unexplained[0]} for the "
+                f"{self.embodiment.value} robot; express it with the predicates of the procedure's moves "
+                "(approach, grasp, carry, place, release, open or close while holding a handle)"
+            )
+        if not step.lines:
+            effects = " ".join(f"(not {a})" for a in sorted(op.delete)) or "none"
+            raise ReasonerError(
+                f"operator {op.name}: its effects ({effects}) call for no motion the code writer knows; "
+                "drop the operator or give it an effect that a primitive brings about"
+            )
+        return step.lines
+
+    def _check_effects(self, op: Operator) -> None:
+        other = family_of(self.embodiment.other)
+        known = self.family.names | PHYSICAL | OPENNESS
+        for literal in op.effects:
+            atom = literal.atom
+            if atom.predicate in (self.family.marker, other.marker):
+                raise ReasonerError(f"operator {op.name}: effect {literal} changes the end effector itself")
+            if atom.predicate in other.names:
+                raise ReasonerError(
+                    f"operator {op.name}: effect {literal} belongs to the {other.embodiment.value} robot but "
+                    f"the target is the {self.embodiment.value} robot; adapt the procedure to it first"
+                )
+            if atom.predicate not in known:
+                raise ReasonerError(
+                    f"operator {op.name}: effect {literal} uses the predicate {atom.predicate}, which the "
+                    "code writer cannot turn into a motion"
+                )
+            unknown = [a for a in atom.args if self.request.objects and a not in self.request.objects]
+            if unknown:
+                raise ReasonerError(
+                    f"operator {op.name}: effect {literal} names {unknown[0]!r}, which is not among the "
+                    f"objects of the request ({', '.join(self.request.objects)})"
+                )
+
+    def _released(self, op: Operator, opens: bool) -> str | None:
+        dropped = _args(op.delete, self.family.hold)
+        if len(dropped) > 1:
+            raise ReasonerError(f"operator {op.name}: it releases {', '.join(dropped)} at once")
+        if dropped:
+            return dropped[0]
+        return self.tool.held if opens else None
+
+    def _approach_step(self, index: int, op: Operator, releasing: str | None, step: _Step) -> None:
+        fam = self.family
+        targets = [x for x in _args(op.add, fam.near) if x != releasing]
+        step.explained.update(a for a in op.add if a.predicate == fam.near and a.args[0] == releasing)
+        if len(targets) > 1:
+            raise ReasonerError(f"operator {op.name}: it approaches {', '.join(targets)} at once")
+        if targets:
+            step.lines.append(self._approach(index, targets[0]))
+            step.explained.add(Atom(fam.near, (targets[0],)))
+
+    def _grasp_step(self, index: int, op: Operator, step: _Step) -> None:
+        fam = self.family
+        grasped = _args(op.add, fam.hold)
+        engages = Atom(fam.engaged) in op.add
+        if len(grasped) > 1:
+            raise ReasonerError(f"operator {op.name}: it grasps {', '.join(grasped)} at once")
+        if grasped:
+            self._grasp(index, grasped[0], step)
+            step.explained.add(Atom(fam.hold, (grasped[0],)))
+        elif engages:
+            step.lines.append(ENGAGE_CALL[self.embodiment])
+        if engages:
+            step.explained.add(Atom(fam.engaged))
+
+    def _grasp(self, index: int, obj: str, step: _Step) -> None:
+        if self.tool.near != obj:
+            step.lines.append(self._approach(index, obj))
+        if obj in self.handles:
+            step.lines.append(f'{GRASP_HANDLE[self.embodiment]}("{obj}")')
+        else:
+            step.lines.append(ENGAGE_CALL[self.embodiment])
+        self.tool.held, self.tool.near, self.tool.at = obj, None, None
+
+    def _motion_step(self, index: int, op: Operator, releasing: str | None, step: _Step) -> str | None:
+        relations = [a for a in sorted(op.add) if a.predicate in PHYSICAL]
+        changed = sorted({a.args[0] for a in op.add if a.predicate in OPENNESS})
+        if changed:
+            self._articulate(op, changed, step)
+            step.explained.update(relations)
+            return "articulate"
+        movers = sorted({a.args[0] for a in relations})
+        if len(movers) > 1:
+            raise ReasonerError(
+                f"operator {op.name}: it moves {', '.join(movers)} at once; the code writer moves one object "
+                "per operator"
+            )
+        if not movers:
+            return self._lift(op, step)
+        obj = movers[0]
+        mode = "carry"
+        if self.tool.held != obj and self.tool.near == obj:
+            self._push(op, obj, relations, step)
+            mode = "push"
+        else:
+            if self.tool.held != obj:
+                self._grasp(index, obj, step)
+                mode = "coarse"
+            self._carry(index, op, obj, releasing or (obj if mode == "coarse" else None), step)
+        step.explained.update(relations)
+        return mode
+
+    def _release_step(self, op: Operator, releasing: str | None, step: _Step) -> None:
+        obj = releasing or self.tool.held
+        if obj is not None and obj in self.handles:
+            step.lines.append(RELEASE_HANDLE[self.embodiment])
+        else:
+            step.lines.append(RELEASE_CALL[self.embodiment])
+        step.explained.add(Atom(self.family.free))
+        stays = obj is not None and Atom(self.family.near, (obj,)) in op.add
+        self.tool.held, self.tool.at = None, None
+        self.tool.near = obj if stays else None
+
+    # -- motions -----------------------------------------------------------------------
+
+    def _approach(self, index: int, obj: str) -> str:
+        self.tool.near = obj
+        if obj in self.handles or self.embodiment is Embodiment.SUCTION:
+            depth = "0.0"
+        elif self._pushed_next(index, obj):
+            depth = f'get_obj_size("{obj}")[2] / {SWEEP_DEPTH_DIVISOR}'
+        else:
+            depth = f'get_obj_size("{obj}")[2] / 2'
+        return f'move_gripper_to("{obj}", depth={depth})'
+
+    def _pushed_next(self, index: int, obj: str) -> bool:
+        """Whether the next operator that relates `obj` to something pushes or drags it."""
+        grasped = False
+        for op in self.procedure[index:]:
+            grasped = grasped or Atom(self.family.hold, (obj,)) in op.add
+            if any(a.predicate in PHYSICAL and a.args[0] == obj for a in op.add):
+                return _drags(op, obj) or not grasped
+        return False
+
+    def _push(self, op: Operator, obj: str, relations: Sequence[Atom], step: _Step) -> None:
+        step.lines.append(self._push_line(obj, _goal(op, obj, relations, allow_over=False)))
+
+    def _push_line(self, obj: str, goal: str) -> str:
+        """Straight along the larger horizontal gap, 2 cm past the goal's centre (the reference sweep)."""
+        self.used.update(("toward", "distance_along"))
+        return f'move_parallel(toward("{obj}", "{goal}"), distance_along("{obj}", "{goal}") + 0.02)'
+
+    def _carry(self, index: int, op: Operator, obj: str, releasing: str | None, step: _Step) -> None:
+        relations = [a for a in sorted(op.add) if a.predicate in PHYSICAL and a.args[0] == obj]
+        if releasing is None and _drags(op, obj):
+            goal = _goal(op, obj, relations, allow_over=False)
+            step.lines.append(self._push_line(obj, goal))
+            self.tool.at = goal
+            return
+        destination = self._destination(index, obj)
+        if destination is None:
+            over = _goal(op, obj, relations, allow_over=True)
+            rested = Atom("OnTopOf", (obj, over))
+            if rested in op.delete or rested in op.positive_preconditions:
+                step.lines.append(f'move_parallel("up", {LIFT})')
+                return
+            destination = ("InsideOf", over)
+        kind, goal = destination
+        if self.tool.at == goal:
+            return
+        if kind == "InsideOf":
+            slot = self.tool.slots.get(goal, 0)
+            self.tool.slots[goal] = slot + 1
+            self.used.add("drop_position")
+            step.lines.append(f'move_to_position(drop_position("{obj}", "{goal}", {slot}))')
+        else:
+            self.used.add("place_position")
+            step.lines.append(f'move_to_position(place_position("{obj}", "{goal}"))')
+        self.tool.at = goal
+
+    def _destination(self, index: int, obj: str) -> tuple[str, str] | None:
+        """Where the held object ends up: its first InsideOf/OnTopOf until the tool lets it go."""
+        fam = self.family
+        for op in self.procedure[index:]:
+            for predicate in ("InsideOf", "OnTopOf"):
+                goals = _args(op.add, predicate, first=obj)
+                if goals:
+                    return predicate, goals[0]
+            if Atom(fam.hold, (obj,)) in op.delete or Atom(fam.free) in op.add:
+                return None
+        return None
+
+    def _lift(self, op: Operator, step: _Step) -> str | None:
+        held = self.tool.held
+        if held is None or held in self.handles:
+            return None
+        if any(a.predicate in ("OnTopOf", "InsideOf") and a.args[0] == held for a in op.delete):
+            step.lines.append(f'move_parallel("up", {LIFT})')
+            self.tool.at = None
+            return "lift"
+        return None
+
+    def _articulate(self, op: Operator, changed: Sequence[str], step: _Step) -> None:
+        if len(changed) > 1:
+            raise ReasonerError(f"operator {op.name}: it opens or closes {', '.join(changed)} at once")
+        part = changed[0]
+        opened, closed = Atom("Open", (part,)) in op.add, Atom("Closed", (part,)) in op.add
+        if opened and closed:
+            raise ReasonerError(f"operator {op.name}: it makes {part} both open and closed")
+        handle = self.tool.held
+        if handle is None and self.tool.near is not None and self.tool.near in self.handles:
+            handle = self.tool.near
+            step.lines.append(f'{GRASP_HANDLE[self.embodiment]}("{handle}")')
+            self.tool.held, self.tool.near = handle, None
+        if handle is None:
+            raise ReasonerError(
+                f"operator {op.name}: it makes ({'Closed' if closed else 'Open'} {part}) but the tool holds "
+                "no handle; grasp the handle in an earlier operator"
+            )
+        flag = "True" if closed else "False"
+        self.used.update(("is_lid", "swing_target", "toward", "slide_travel"))
+        towards = f'toward("{handle}", "{part}")' if closed else f'toward("{part}", "{handle}")'
+        step.lines += [
+            f'if is_lid("{part}"):',
+            f'    move_to_position(swing_target("{part}", "{handle}", closing={flag}), lift_clearance=0.0)',
+            "else:",
+            f'    move_parallel({towards}, slide_travel("{part}", "{handle}"))',
+        ]
+        step.explained.add(Atom("Closed" if closed else "Open", (part,)))
+
+    def _only_unsurrounds(self, op: Operator) -> bool:
+        return bool(op.delete) and not op.add and all(a.predicate == self.family.near for a in op.delete)
+
+
+def _args(atoms: Iterable[Atom], predicate: str, first: str | None = None) -> list[str]:
+    """The arguments of `predicate` atoms: the first one, or the second for those whose first is `first`."""
+    if first is None:
+        return sorted({a.args[0] for a in atoms if a.predicate == predicate and a.args})
+    return sorted({a.args[1] for a in atoms if a.predicate == predicate and a.args[0] == first})
+
+
+def _drags(op: Operator, obj: str) -> bool:
+    """A push or drag: `obj` goes from resting on something straight into a container, never lifted."""
+    into = _args(op.add, "InsideOf", first=obj)
+    left = _args(op.delete, "OnTopOf", first=obj)
+    over = _args(op.add, "OverOf", first=obj)
+    return bool(into and left and not over)
+
+
+def _goal(op: Operator, obj: str, relations: Sequence[Atom], *, allow_over: bool) -> str:
+    order = ("InsideOf", "OnTopOf", "OverOf") if allow_over else ("InsideOf", "OnTopOf")
+    for predicate in order:
+        goals = sorted(a.args[1] for a in relations if a.predicate == predicate and a.args[0] == obj)
+        if len(goals) > 1:
+            places = " and ".join(goals)
+            raise ReasonerError(f"operator {op.name}: it puts {obj} {predicate} {places} at once")
+        if goals:
+            return goals[0]
+    found = " ".join(str(a) for a in relations) or "none"
+    raise ReasonerError(
+        f"operator {op.name}: {obj} is not held, so it can only be pushed into or onto something, "
+        f"but the effects on it are {found}"
+    )
+
+
+def _handles(procedure: Sequence[Operator], family: Family) -> frozenset[str]:
+    """Objects held (or, failing that, approached) while an operator opened or closed something."""
+    held: str | None = None
+    near: str | None = None
+    found: set[str] = set()
+    for op in procedure:
+        near = next(iter(_args(op.add, family.near)), near)
+        held = next(iter(_args(op.add, family.hold)), held)
+        if any(a.predicate in OPENNESS for a in op.add):
+            if held is not None:
+                found.add(held)
+            elif near is not None:
+                found.add(near)
+        if _args(op.delete, family.hold) or Atom(family.free) in op.add:
+            held = None
+    return frozenset(found)
+

@@ -1,0 +1,159 @@
+"""The geometry functions the offline code writer puts at the top of a program.
+
+They are policy code, not project code: plain Python on the lists the perception API
+returns, no imports, no names that start with "_", so the sandbox's static check accepts
+them. Each reads the scene when it is called, that is right before the motion that uses
+its answer. The only thing that differs between the end effectors is where the tool holds
+an object: at its centre for the fingers (grasped h/2 below the top), at its top for the
+suction cup.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from types import MappingProxyType
+
+from nesycr.embodiment import Embodiment
+
+HOLD_HEIGHT = {Embodiment.GRIPPER: "size[2] / 2", Embodiment.SUCTION: "size[2]"}
+"""Height of the tool point above a held object's bottom."""
+
+_SOURCES: dict[str, str] = {
+    "is_table": '''
+def is_table(name):
+    """The table is the one support wider than half a metre both ways."""
+    box = get_obj_bbox(name)
+    return box[1][0] - box[0][0] > 0.5 and box[1][1] - box[0][1] > 0.5
+''',
+    "drop_position": '''
+def drop_position(obj, container, slot):
+    """3 cm above the container, at one cell of a 2x2 grid that keeps obj within its walls."""
+    box = get_obj_bbox(container)
+    size = get_obj_size(obj)
+    if is_table(container):
+        target = get_empty_floor_xy(obj)
+    else:
+        signs = [[-1, -1], [1, 1], [-1, 1], [1, -1]][slot % 4]
+        target = []
+        for axis in range(2):
+            span = box[1][axis] - box[0][axis]
+            offset = max(0.0, min(size[axis] / 2, (span - size[axis]) / 2 - 0.01))
+            target.append((box[0][axis] + box[1][axis]) / 2 + signs[axis] * offset)
+    return [target[0], target[1], box[1][2] + 0.03 + HOLD]
+''',
+    "place_position": '''
+def place_position(obj, support):
+    """1 cm above the support: a free spot on the table, or over the support's footprint."""
+    box = get_obj_bbox(support)
+    size = get_obj_size(obj)
+    if is_table(support):
+        target = get_empty_floor_xy(obj)
+    else:
+        pos = get_obj_pos(obj)
+        target = []
+        for axis in range(2):
+            low = box[0][axis] + size[axis] / 2
+            high = box[1][axis] - size[axis] / 2
+            if low <= pos[axis] <= high:
+                target.append(pos[axis])
+            else:
+                target.append((box[0][axis] + box[1][axis]) / 2)
+    return [target[0], target[1], box[1][2] + 0.01 + HOLD]
+''',
+    "toward": '''
+def toward(start, end):
+    """The move_parallel direction along the larger horizontal gap from start's centre to end's."""
+    a = get_obj_pos(start)
+    b = get_obj_pos(end)
+    dx = b[0] - a[0]
+    dy = b[1] - a[1]
+    if abs(dy) >= abs(dx):
+        return "right" if dy > 0 else "left"
+    return "front" if dx > 0 else "back"
+''',
+    "distance_along": '''
+def distance_along(start, end):
+    """The larger horizontal gap between the two centres: how far a push must go."""
+    a = get_obj_pos(start)
+    b = get_obj_pos(end)
+    return max(abs(b[0] - a[0]), abs(b[1] - a[1]))
+''',
+    "is_lid": '''
+def is_lid(part):
+    """A hinged lid is a thin plate, lying flat or standing up; a drawer is a box."""
+    size = get_obj_size(part)
+    thin = min(size)
+    middle = size[0] + size[1] + size[2] - thin - max(size)
+    return thin < 0.25 * middle
+''',
+    "body_under": '''
+def body_under(part, handle):
+    """The widest object whose top meets the part's lower edge: the body a lid closes onto."""
+    box = get_obj_bbox(part)
+    best = ""
+    best_key = [2, 0.0]
+    for name in get_obj_names():
+        if name == part or name == handle:
+            continue
+        other = get_obj_bbox(name)
+        gap = max(other[0][0] - box[1][0], box[0][0] - other[1][0], other[0][1] - box[1][1],
+                  box[0][1] - other[1][1], 0.0)
+        step = abs(other[1][2] - box[0][2])
+        area = (other[1][0] - other[0][0]) * (other[1][1] - other[0][1])
+        key = [0, -area] if gap <= 0.02 and step <= 0.03 else [1, gap + step]
+        if key < best_key:
+            best = name
+            best_key = key
+    return best
+''',
+    "swing_target": '''
+def swing_target(lid, handle, closing):
+    """Where a lid's handle goes: straight above the hinge to open, onto the body's free edge to close."""
+    centre = get_obj_pos(lid)
+    grip = get_obj_pos(handle)
+    if closing:
+        body = get_obj_bbox(body_under(lid, handle))
+        middle = [(body[0][0] + body[1][0]) / 2, (body[0][1] + body[1][1]) / 2]
+        axis = 0 if abs(centre[0] - middle[0]) >= abs(centre[1] - middle[1]) else 1
+        hinge_side = 1 if centre[axis] > middle[axis] else -1
+        target = [middle[0], middle[1], body[1][2]]
+        target[axis] = middle[axis] - hinge_side * (body[1][axis] - body[0][axis]) / 2
+        return target
+    size = get_obj_size(lid)
+    axis = 0 if abs(grip[0] - centre[0]) >= abs(grip[1] - centre[1]) else 1
+    handle_side = 1 if grip[axis] > centre[axis] else -1
+    hinge = centre[axis] - handle_side * size[axis] / 2
+    target = [centre[0], centre[1], grip[2] + abs(grip[axis] - hinge)]
+    target[axis] = hinge
+    return target
+''',
+    "slide_travel": '''
+def slide_travel(drawer, handle):
+    """0.85 of the drawer's depth along the line from its centre to its handle."""
+    size = get_obj_size(drawer)
+    a = get_obj_pos(drawer)
+    b = get_obj_pos(handle)
+    axis = 1 if abs(b[1] - a[1]) >= abs(b[0] - a[0]) else 0
+    return 0.85 * size[axis]
+''',
+}
+
+HELPERS: Mapping[str, tuple[str, ...]] = MappingProxyType(
+    {
+        "is_table": (),
+        "drop_position": ("is_table",),
+        "place_position": ("is_table",),
+        "toward": (),
+        "distance_along": (),
+        "is_lid": (),
+        "body_under": (),
+        "swing_target": ("body_under",),
+        "slide_travel": (),
+    }
+)
+"""Every helper in the order a program defines them, with the helpers it calls."""
+
+
+def helper_source(name: str, embodiment: Embodiment) -> str:
+    """The text of one helper for one end effector."""
+    return _SOURCES[name].strip("\n").replace("HOLD", HOLD_HEIGHT[embodiment])

@@ -1,0 +1,97 @@
+"""Name one demonstrated transition as an operator: its effects and its necessary preconditions.
+
+Effects are exactly the state difference. Preconditions are what must hold for that change
+to be possible at all, chosen by rule rather than copied from the whole state:
+
+* every atom the action deletes held before, and no atom it adds did (effect consistency);
+* the end effector's status and marker atoms (open/closed, active/inactive, which tool);
+* whatever the end effector holds, and what it encloses when that object is involved;
+* nothing rests on an object the action grasps, encloses, moves, opens or closes;
+* putting something into a container needs that container, and any lid or drawer the
+  demonstration opened just before or closed just after filling it, not closed.
+
+Every precondition chosen holds in the state before, so the operator verifies by construction.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from nesycr.errors import ReasonerError
+from nesycr.reasoning.offline.families import HOLD, NEAR, OPENNESS, PHYSICAL, STATUS
+from nesycr.reasoning.offline.naming import action_name
+from nesycr.reasoning.offline.roles import Roles, closers, state_changes
+from nesycr.symbolic.atoms import Atom, Condition, Forall, Literal, State
+from nesycr.symbolic.operators import Operator
+
+CLEAR_VARIABLE = "?o"
+
+
+def nothing_on(obj: str) -> Forall:
+    """(forall (?o - thing) (not (OnTopOf ?o obj))): nothing rests on `obj`."""
+    return Forall(CLEAR_VARIABLE, "thing", (Literal(Atom("OnTopOf", (CLEAR_VARIABLE, obj)), False),))
+
+
+def literal_key(roles: Roles, literal: Literal) -> tuple[object, ...]:
+    """A renaming-invariant order: predicate, then the arguments' positions in the object list."""
+    return (not literal.positive, literal.atom.predicate, tuple(roles.rank(a) for a in literal.atom.args))
+
+
+def condition_key(roles: Roles, condition: Condition) -> tuple[object, ...]:
+    if isinstance(condition, Forall):
+        return (1, *literal_key(roles, condition.body[0]))
+    return (0, *literal_key(roles, condition))
+
+
+def acted_on(added: frozenset[Atom], removed: frozenset[Atom]) -> set[str]:
+    """Objects the action grasps, encloses, moves, opens or closes."""
+    out = {a.args[0] for a in added if a.predicate in NEAR | HOLD}
+    out |= {a.args[0] for a in added | removed if a.predicate in PHYSICAL | OPENNESS and a.args}
+    return out
+
+
+def label(
+    before: State,
+    after: State,
+    roles: Roles,
+    demonstration: Sequence[State] = (),
+) -> Operator:
+    added, removed = after - before, before - after
+    if not added and not removed:
+        raise ReasonerError(
+            "the transition changes no atom, so no operator can describe it (effects may never be empty); "
+            "drop no-change keyframes before labelling"
+        )
+    involved = {x for a in added | removed for x in a.args}
+    pre: set[Condition] = {Literal(a) for a in removed} | {Literal(a, False) for a in added}
+    for atom in before - removed:
+        if (
+            atom.predicate in STATUS
+            or atom.predicate in HOLD
+            or (atom.predicate in NEAR and atom.args[0] in involved)
+        ):
+            pre.add(Literal(atom))
+    for obj in acted_on(added, removed):
+        if not any(a.predicate == "OnTopOf" and a.args[1] == obj for a in before):
+            pre.add(nothing_on(obj))
+    changes = state_changes(demonstration)
+    for atom in added:
+        if atom.predicate != "InsideOf":
+            continue
+        container = atom.args[1]
+        lids = closers(changes, container) | ({container} & roles.openable)
+        for lid in lids:
+            closed = Atom("Closed", (lid,))
+            if closed not in before:
+                pre.add(Literal(closed, False))
+    effects = sorted(
+        [*(Literal(a, False) for a in removed), *(Literal(a) for a in added)],
+        key=lambda lit: literal_key(roles, lit),
+    )
+    preconditions = sorted(pre, key=lambda c: condition_key(roles, c))
+    return Operator(
+        action_name(preconditions, effects),
+        tuple(preconditions),
+        tuple(effects),
+        description=f"demonstrated step: {', '.join(str(e) for e in effects)}",
+    )

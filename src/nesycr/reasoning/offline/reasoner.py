@@ -1,0 +1,208 @@
+"""`OfflineReasoner`: the deterministic, network-free stand-in for the VLM.
+
+It works from the symbolic states and the object list alone: it never reads task names,
+configuration fields or the expert's script, and renaming every object renames its answers
+and changes nothing else. It is a reasoner for the benchmark's tabletop vocabulary, not a
+general one, and reports are expected to say so.
+"""
+
+from __future__ import annotations
+
+import importlib
+import time
+from collections.abc import Mapping
+
+from nesycr.errors import ReasonerError
+from nesycr.reasoning.offline.families import Family, family_of, state_family
+from nesycr.reasoning.offline.labelling import label
+from nesycr.reasoning.offline.library import library
+from nesycr.reasoning.offline.lifting import lift_all
+from nesycr.reasoning.offline.repair import (
+    Repair,
+    SearchContext,
+    embodiment_repair,
+    goal_repair,
+    insertion_repair,
+    pool,
+    redundancy_repair,
+    subgoal_repair,
+)
+from nesycr.reasoning.offline.roles import Roles, infer_roles, operator_changes, state_changes
+from nesycr.reasoning.offline.search import ground, typed_pools
+from nesycr.reasoning.protocol import (
+    STAGES,
+    CodeRequest,
+    GoalRequest,
+    ObservationRequest,
+    PatchRequest,
+    StageUsage,
+    TransitionRequest,
+)
+from nesycr.symbolic.atoms import Literal, State
+from nesycr.symbolic.execution import Typing
+from nesycr.symbolic.operators import Operator
+from nesycr.symbolic.patch import Patch
+from nesycr.symbolic.text import format_operators
+
+CODEGEN_MODULE = "nesycr.reasoning.offline.codegen"
+
+
+class OfflineReasoner:
+    """Rule-based labelling, role-typed lifting and bounded repair search (see the package docs)."""
+
+    name = "offline"
+
+    def __init__(self, max_depth: int = 4) -> None:
+        if max_depth < 1:
+            raise ReasonerError(f"max_depth must be at least 1, got {max_depth}")
+        self.max_depth = max_depth
+        self._usage: dict[str, StageUsage] = {stage: StageUsage() for stage in STAGES}
+
+    def _count(self, stage: str, started: float, failed: bool = False) -> None:
+        spent = StageUsage(calls=1, seconds=time.perf_counter() - started, failures=int(failed))
+        self._usage[stage] = self._usage[stage] + spent
+
+    def usage(self) -> Mapping[str, StageUsage]:
+        return dict(self._usage)
+
+    # ------------------------------------------------------------------ stages
+
+    def label_transition(self, request: TransitionRequest) -> Operator:
+        started = time.perf_counter()
+        try:
+            demo = request.demonstration or (request.before, request.after)
+            roles = infer_roles(request.objects, [*demo, request.before, request.after], state_changes(demo))
+            op = label(request.before, request.after, roles, demo)
+            request.predicates.check_all([*op.preconditions, *op.effects])
+        except ReasonerError:
+            self._count("label_transition", started, failed=True)
+            raise
+        self._count("label_transition", started)
+        return op
+
+    def translate_observation(self, request: ObservationRequest) -> State:
+        """The reference (observer) state, checked against the predicates: it has no eyes."""
+        started = time.perf_counter()
+        if request.reference_state is None:
+            self._count("translate_observation", started, failed=True)
+            raise ReasonerError(
+                f"the offline reasoner cannot read images: observation for {request.purpose!r} came without "
+                "a reference_state; run with the simulator's observer or use the 'llm' reasoner"
+            )
+        request.predicates.check_all(request.reference_state)
+        self._count("translate_observation", started)
+        return request.reference_state
+
+    def propose_goal(self, request: GoalRequest) -> tuple[Literal, ...] | None:
+        """Keeps the default goal (None): the states carry no more evidence than it already uses."""
+        started = time.perf_counter()
+        self._count("propose_goal", started)
+        return None
+
+    def propose_patch(self, request: PatchRequest) -> Patch:
+        started = time.perf_counter()
+        try:
+            repair = self._repair(request)
+        except ReasonerError:
+            self._count("propose_patch", started, failed=True)
+            raise
+        self._count("propose_patch", started)
+        return Patch(format_operators(repair.search), format_operators(repair.replace), repair.rationale)
+
+    def write_code(self, request: CodeRequest) -> str:
+        started = time.perf_counter()
+        try:
+            module = importlib.import_module(CODEGEN_MODULE)
+        except ModuleNotFoundError as exc:
+            self._count("write_code", started, failed=True)
+            raise ReasonerError(
+                f"offline code synthesis is not available: {CODEGEN_MODULE} could not be imported ({exc})"
+            ) from exc
+        program: str = module.write_program(request)
+        self._count("write_code", started)
+        return program
+
+    # ------------------------------------------------------------------ repair
+
+    def roles_for(self, request: PatchRequest) -> Roles:
+        procedure = (*request.executed, *((request.failing,) if request.failing else ()), *request.remaining)
+        facts: list[object] = [request.state, *request.states, request.goal]
+        facts.extend(op.preconditions + op.effects for op in (*request.demonstration, *procedure))
+        return infer_roles(
+            request.objects,
+            facts,
+            operator_changes((*request.demonstration, *procedure)),  # type: ignore[arg-type]
+        )
+
+    def _repair(self, request: PatchRequest) -> Repair:
+        procedure = (*request.executed, *((request.failing,) if request.failing else ()), *request.remaining)
+        failing = len(request.executed) if request.failing is not None else len(procedure)
+        if request.states and len(request.states) != len(request.executed) + 1:
+            raise ReasonerError(
+                f"patch request has {len(request.states)} rollout states for "
+                f"{len(request.executed)} executed action(s); give one state before each "
+                "executed action and the current one, or none"
+            )
+        states = dict(enumerate(request.states)) if request.states else {}
+        states[len(request.executed)] = request.state
+        family = state_family(request.state) or family_of(request.embodiment)
+        if request.failing is not None:
+            found = embodiment_repair(procedure, failing, request.violated, family)
+            if found:
+                return found
+            found = redundancy_repair(procedure, failing, states)
+            if found:
+                return found
+        roles = self.roles_for(request)
+        targets = request.violated if request.failing is not None else request.unmet_goal
+        seeds = {a for lit in targets for a in lit.atom.args}
+        if request.failing is not None:
+            seeds |= request.failing.objects
+        objects = pool(roles, request.state, seeds)
+        ctx = SearchContext(
+            procedure=procedure,
+            failing=failing,
+            states=states,
+            actions=self._actions(roles, family, objects, request),
+            typing=Typing(objects=frozenset(request.objects)),
+            max_depth=self.max_depth,
+        )
+        if request.failing is None:
+            found = goal_repair(ctx, request.unmet_goal)
+        else:
+            found = insertion_repair(ctx, request.violated) or subgoal_repair(ctx, request.violated)
+        if found:
+            return found
+        what = (
+            f"the violated preconditions {', '.join(map(str, request.violated))} of {request.failing.name}"
+            if request.failing is not None
+            else f"the unmet goal {', '.join(map(str, request.unmet_goal))}"
+        )
+        raise ReasonerError(
+            f"no repair of at most {self.max_depth} action(s) restores {what} "
+            f"(searched over {', '.join(roles.sort(objects))}); raise max_depth or use the 'llm' reasoner"
+        )
+
+    def _actions(
+        self, roles: Roles, family: Family, objects: set[str], request: PatchRequest
+    ) -> tuple[Operator, ...]:
+        """Library and demonstrated schemas grounded over the pool, duplicates dropped, order kept."""
+        pools = typed_pools(roles, objects)
+        out: list[Operator] = []
+        seen: set[tuple[object, ...]] = set()
+        for entry in library(family):
+            links = entry.links
+
+            def linked(binding: Mapping[str, str], links: tuple[tuple[str, str], ...] = links) -> bool:
+                return all(roles.handle_of.get(binding[h]) == binding[z] for h, z in links)
+
+            out.extend(ground(entry.schema, pools, linked))
+        for schema in lift_all(request.demonstration, roles):
+            out.extend(ground(schema, pools))
+        unique: list[Operator] = []
+        for op in out:
+            key = (frozenset(op.preconditions), frozenset(op.effects))
+            if key not in seen:
+                seen.add(key)
+                unique.append(op)
+        return tuple(unique)

@@ -1,0 +1,92 @@
+"""A robot-free WorldView over a compiled scene, for layout and observer tests.
+
+The real `World` adds the robot; these tests check what the scene itself does (objects
+settle, joints start where the task put them) without depending on it.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from nesycr.embodiment import Embodiment
+from nesycr.env.geometry import geoms_world_aabb
+from nesycr.env.interfaces import SceneObject
+from nesycr.env.scene import Scene
+
+
+class SceneView:
+    def __init__(self, scene: Scene, settle_steps: int = 0) -> None:
+        self.model = scene.spec.compile()
+        self.data = mujoco.MjData(self.model)
+        self._objects = {o.name: o for o in scene.objects}
+        self._geoms = {o.name: [self.model.geom(g).id for g in o.geoms] for o in scene.objects}
+        self._embodiment = scene.embodiment
+        self._steps = 0
+        mujoco.mj_forward(self.model, self.data)
+        self.step(settle_steps)
+
+    def step(self, n: int) -> None:
+        for _ in range(n):
+            mujoco.mj_step(self.model, self.data)
+        self._steps += n
+        mujoco.mj_forward(self.model, self.data)
+
+    @property
+    def embodiment(self) -> Embodiment:
+        return self._embodiment
+
+    @property
+    def object_names(self) -> tuple[str, ...]:
+        return tuple(self._objects)
+
+    def scene_object(self, name: str) -> SceneObject:
+        return self._objects[name]
+
+    def aabb(self, name: str) -> np.ndarray:
+        return geoms_world_aabb(self.model, self.data, self._geoms[name])
+
+    def linear_speed(self, name: str) -> float:
+        vel = np.empty(6)
+        body = self.model.body(self._objects[name].body).id
+        mujoco.mj_objectVelocity(self.model, self.data, mujoco.mjtObj.mjOBJ_BODY, body, vel, 0)
+        return float(np.linalg.norm(vel[3:]))
+
+    def _joint(self, name: str) -> mujoco._structs._MjModelJointViews:
+        joint = self._objects[name].joint
+        assert joint is not None, f"{name} has no joint"
+        return self.model.joint(joint)
+
+    def joint_position(self, name: str) -> float:
+        return float(self.data.qpos[self._joint(name).qposadr[0]])
+
+    def joint_range(self, name: str) -> tuple[float, float]:
+        lo, hi = self._joint(name).range
+        return float(lo), float(hi)
+
+    def set_joint(self, name: str, value: float) -> None:
+        self.data.qpos[self._joint(name).qposadr[0]] = value
+        mujoco.mj_forward(self.model, self.data)
+
+    def in_hand(self, name: str) -> bool:
+        return False
+
+    @property
+    def gripper_closed(self) -> bool:
+        return False
+
+    @property
+    def held(self) -> str | None:
+        return None
+
+    @property
+    def welded(self) -> str | None:
+        return None
+
+    @property
+    def grasped_handle(self) -> str | None:
+        return None
+
+    @property
+    def step_count(self) -> int:
+        return self._steps
