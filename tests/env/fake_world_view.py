@@ -8,6 +8,8 @@ import numpy as np
 
 from nesycr.embodiment import Embodiment
 from nesycr.env.interfaces import ObjectKind, SceneObject
+from nesycr.env.objects import link_aabbs
+from nesycr.env.tasks import Task
 
 
 def box(lo: tuple[float, float, float], hi: tuple[float, float, float]) -> np.ndarray:
@@ -39,9 +41,17 @@ class FakeWorld:
         if "floor" not in self.objects:
             self.add("floor", ObjectKind.FLOOR, FLOOR)
 
-    def add(self, name: str, kind: ObjectKind, aabb: np.ndarray, *, group: str | None = None,
-            joint: str | None = None, q: float | None = None,
-            joint_range: tuple[float, float] | None = None) -> FakeWorld:
+    def add(
+        self,
+        name: str,
+        kind: ObjectKind,
+        aabb: np.ndarray,
+        *,
+        group: str | None = None,
+        joint: str | None = None,
+        q: float | None = None,
+        joint_range: tuple[float, float] | None = None,
+    ) -> FakeWorld:
         self.objects[name] = SceneObject(name, kind, name, (f"{name}/0",), joint, group)
         self.boxes[name] = np.asarray(aabb, dtype=float)
         if q is not None and joint_range is not None:
@@ -74,3 +84,37 @@ class FakeWorld:
     @property
     def held(self) -> str | None:
         return self.welded or self.grasped_handle
+
+
+def from_tasks(tasks: tuple[Task, ...], embodiment: Embodiment = Embodiment.GRIPPER) -> FakeWorld:
+    """A world posed as the tasks' layout: every link's analytic AABB, joints at their initial values."""
+    world = FakeWorld(embodiment=embodiment)
+    for task in tasks:
+        for placed in task.placed:
+            boxes = link_aabbs(placed)
+            for link in placed.root.walk():
+                joint = link.joint
+                world.add(
+                    link.name,
+                    link.kind,
+                    boxes[link.name],
+                    group=placed.group,
+                    joint=joint.name if joint else None,
+                    q=placed.joint_value(joint) if joint else None,
+                    joint_range=joint.range if joint else None,
+                )
+            for link in placed.root.walk():
+                for child in link.children:
+                    if child.joint is None and link.joint is not None:
+                        world.joints[child.name] = world.joints[link.name]
+                        world.ranges[child.name] = world.ranges[link.name]
+    return world
+
+
+def move_into(world: FakeWorld, obj: str, container: str) -> None:
+    """Pose `obj` resting on the middle of the container's floor (5 mm above its AABB bottom)."""
+    size = world.boxes[obj][1] - world.boxes[obj][0]
+    c = world.boxes[container]
+    centre = (c[0] + c[1]) / 2
+    lo = np.array([centre[0] - size[0] / 2, centre[1] - size[1] / 2, c[0, 2] + 0.005])
+    world.boxes[obj] = np.stack([lo, lo + size])

@@ -68,6 +68,29 @@ class SceneView:
         self.data.qpos[self._joint(name).qposadr[0]] = value
         mujoco.mj_forward(self.model, self.data)
 
+    def teleport(self, name: str, pos: tuple[float, float, float]) -> None:
+        """Put a free object at `pos` (body origin), at rest."""
+        joint = self.model.joint(f"{name}/free")
+        self.data.qpos[joint.qposadr[0] : joint.qposadr[0] + 3] = pos
+        self.data.qvel[joint.dofadr[0] : joint.dofadr[0] + 6] = 0.0
+        mujoco.mj_forward(self.model, self.data)
+
+    def push(self, name: str, force: tuple[float, float, float], steps: int) -> None:
+        """Apply a world-frame force at the body's centre of mass for `steps` steps."""
+        body = self.model.body(self._objects[name].body).id
+        self.data.xfrc_applied[body, :3] = force
+        self.step(steps)
+        self.data.xfrc_applied[body, :3] = 0.0
+
+    def slide(self, name: str, velocity: tuple[float, float], steps: int) -> None:
+        """Drive a free object's horizontal velocity for `steps` steps, like a pusher would."""
+        dof = self.model.joint(f"{name}/free").dofadr[0]
+        for _ in range(steps):
+            self.data.qvel[dof : dof + 2] = velocity
+            mujoco.mj_step(self.model, self.data)
+        self._steps += steps
+        mujoco.mj_forward(self.model, self.data)
+
     def in_hand(self, name: str) -> bool:
         return False
 

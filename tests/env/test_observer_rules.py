@@ -9,7 +9,7 @@ from nesycr.embodiment import Embodiment
 from nesycr.env.interfaces import ObjectKind
 from nesycr.env.observer import observe
 from nesycr.env.rules import is_closed, is_open, progress
-from nesycr.symbolic import DEFAULT_PREDICATES, Atom
+from nesycr.symbolic import DEFAULT_PREDICATES
 
 TOY_BOX = box((0.33, 0.225, 0.505), (0.47, 0.375, 0.55))
 HINGE = (-0.785, 0.8)
@@ -131,8 +131,14 @@ def test_inside_with_toy_box_pads() -> None:
 def test_inside_keeps_the_smallest_container_and_skips_own_assembly() -> None:
     w = FakeWorld()
     w.add("drawer_body", ObjectKind.DRAWER_BODY, box((0.58, 0.17, 0.505), (0.72, 0.33, 0.785)), group="drawer")
-    w.add("bottom_drawer", ObjectKind.DRAWER, box((0.59, 0.17, 0.515), (0.71, 0.315, 0.637)), group="drawer",
-          q=0.0, joint_range=DRAWER)
+    w.add(
+        "bottom_drawer",
+        ObjectKind.DRAWER,
+        box((0.59, 0.17, 0.515), (0.71, 0.315, 0.637)),
+        group="drawer",
+        q=0.0,
+        joint_range=DRAWER,
+    )
     w.add("red_cylinder", ObjectKind.CYLINDER, cube_at(0.65, 0.25, 0.521))
     got = atoms(w)
     assert "(InsideOf red_cylinder bottom_drawer)" in got
@@ -177,10 +183,17 @@ def test_over_of_only_for_the_welded_object() -> None:
 
 def test_top_drawer_overhanging_the_bottom_handle() -> None:
     w = FakeWorld()
-    w.add("bottom_drawer_handle", ObjectKind.DRAWER_HANDLE, box((0.62, 0.154, 0.57), (0.68, 0.17, 0.582)),
-          group="drawer")
-    w.add("top_drawer", ObjectKind.DRAWER, box((0.589, 0.05, 0.651), (0.711, 0.195, 0.773)), group="drawer",
-          q=0.12, joint_range=DRAWER)
+    w.add(
+        "bottom_drawer_handle", ObjectKind.DRAWER_HANDLE, box((0.62, 0.154, 0.57), (0.68, 0.17, 0.582)), group="drawer"
+    )
+    w.add(
+        "top_drawer",
+        ObjectKind.DRAWER,
+        box((0.589, 0.05, 0.651), (0.711, 0.195, 0.773)),
+        group="drawer",
+        q=0.12,
+        joint_range=DRAWER,
+    )
     assert "(OnTopOf top_drawer bottom_drawer_handle)" in atoms(w)
     w.boxes["top_drawer"] = box((0.589, 0.17, 0.651), (0.711, 0.315, 0.773))
     w.joints["top_drawer"] = 0.0

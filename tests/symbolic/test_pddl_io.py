@@ -7,7 +7,9 @@ import subprocess
 from pathlib import Path
 
 import pytest
+from hypothesis import given, settings
 from planning_tools import tools_or_skip, validate_with_val
+from symbolic_strategies import operators
 
 from nesycr.errors import ParseError, SymbolicError
 from nesycr.symbolic import Atom, Forall, Literal, Operator, rollout
@@ -206,7 +208,7 @@ def test_bad_pddl_names_line_and_column(text: str, line: int, column: int, messa
 
 
 def test_bad_problems_and_sources(tmp_path: Path) -> None:
-    with pytest.raises(ParseError, match="pass a pathlib.Path"):
+    with pytest.raises(ParseError, match=r"pass a pathlib\.Path"):
         read_domain("domain.pddl")
     with pytest.raises(ParseError, match="cannot read PDDL file"):
         read_domain(tmp_path / "missing.pddl")
@@ -226,3 +228,32 @@ def test_written_domain_is_accepted_by_val(tmp_path: Path) -> None:
     result = subprocess.run([str(parser), str(tmp_path / "d.pddl"), str(tmp_path / "p.pddl")],
                             capture_output=True, text=True, timeout=60, check=False)
     assert "Errors: 0" in result.stdout, result.stdout
+
+
+@settings(max_examples=60, deadline=None)
+@given(operators())
+def test_exported_ground_operators_read_back_equal(op: Operator) -> None:
+    atoms = [lit.atom for c in op.preconditions for lit in (c.body if isinstance(c, Forall) else (c,))]
+    atoms += [e.atom for e in op.effects]
+    if any("." in a.predicate for a in atoms):
+        with pytest.raises(SymbolicError, match="cannot be written as PDDL"):
+            operator_to_pddl_action(op)
+        return
+    arity = {a.predicate: len(a.args) for a in atoms}
+    predicates = " ".join(f"({p} {' '.join(f'?v{i}' for i in range(n))})" for p, n in sorted(arity.items()))
+    constants = " ".join(sorted(op.objects)) or ""
+    domain_text = (
+        "(define (domain generated)\n"
+        "(:requirements :strips :typing :negative-preconditions :universal-preconditions)\n"
+        "(:types thing block)\n"
+        + (f"(:constants {constants})\n" if constants else "")
+        + f"(:predicates {predicates})\n"
+        + operator_to_pddl_action(op)
+        + ")"
+    )
+    [schema] = read_domain(domain_text).schemas
+    # PDDL conjunctions are sets: a repeated literal comes back once.
+    pre = [Forall(c.variable, c.type_name, tuple(dict.fromkeys(c.body))) if isinstance(c, Forall) else c
+           for c in op.preconditions]
+    unique = Operator(op.name, tuple(dict.fromkeys(pre)), tuple(dict.fromkeys(op.effects)))
+    assert schema.ground([], name=op.name) == unique

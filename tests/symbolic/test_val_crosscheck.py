@@ -66,7 +66,7 @@ def broken_variants(
     for i in sorted(rng.sample(range(n), min(3, n))):
         variants[f"drop {i}"] = plan[:i] + plan[i + 1 :]
     for i in sorted(rng.sample(range(n - 1), min(2, n - 1))):
-        variants[f"swap {i} {i + 1}"] = plan[:i] + (plan[i + 1], plan[i]) + plan[i + 2 :]
+        variants[f"swap {i} {i + 1}"] = (*plan[:i], plan[i + 1], plan[i], *plan[i + 2 :])
     i, j = sorted(rng.sample(range(n), 2))
     swapped = list(plan)
     swapped[i], swapped[j] = swapped[j], swapped[i]
@@ -87,7 +87,7 @@ def broken_variants(
         if pool:
             args = list(step.args)
             args[a] = rng.choice(pool)
-            variants[f"wrong arg {k}.{a}={args[a]}"] = plan[:k] + (PlanStep(step.name, tuple(args)),) + plan[k + 1 :]
+            variants[f"wrong arg {k}.{a}={args[a]}"] = (*plan[:k], PlanStep(step.name, tuple(args)), *plan[k + 1 :])
     return variants
 
 

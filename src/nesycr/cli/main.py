@@ -5,7 +5,10 @@ from __future__ import annotations
 import typer
 
 from nesycr.cli import bench as bench_cli
+from nesycr.cli import collect as collect_cli
+from nesycr.cli import render as render_cli
 from nesycr.cli import report as report_cli
+from nesycr.cli import run as run_cli
 
 app = typer.Typer(
     name="nesycr",
@@ -14,8 +17,11 @@ app = typer.Typer(
     add_completion=False,
     pretty_exceptions_enable=False,
 )
+run_cli.register(app)
 bench_cli.register(app)
 report_cli.register(app)
+collect_cli.register(app)
+render_cli.register(app)
 
 
 def main() -> None:

@@ -31,7 +31,7 @@ OVERLAP_TOLERANCE = 0.005
 FLOOR_PAD = 0.02
 CLOSE_TIME = 0.3
 OPEN_TIME = 0.3
-VACUUM_TIME = 0.1
+VACUUM_TIME = 0.3
 _COUNTERPART = {
     "open_gripper": "deactivate_vacuum",
     "close_gripper": "activate_vacuum",
@@ -290,7 +290,10 @@ class PrimitiveAPI:
         if kind in (ObjectKind.CUBE, ObjectKind.CYLINDER, ObjectKind.FRUIT) and (
             np.any(box[0, :2] < FLOOR_AABB[0, :2]) or np.any(box[1, :2] > FLOOR_AABB[1, :2])
         ):
-            return f"{obj_name!r} lies outside the workspace x {FLOOR_AABB[:, 0].tolist()}, y {FLOOR_AABB[:, 1].tolist()}"
+            return (
+                f"{obj_name!r} lies outside the workspace x {FLOOR_AABB[:, 0].tolist()}, "
+                f"y {FLOOR_AABB[:, 1].tolist()}"
+            )
         if kind in (ObjectKind.CUBE, ObjectKind.CYLINDER):
             for other in self.world.object_names:
                 if other == obj_name or self.world.scene_object(other).kind not in (ObjectKind.CUBE,
@@ -332,10 +335,12 @@ class PrimitiveAPI:
         ):
             clearance = 0.0
         current_yaw = tool_yaw(start_rot, pointing_to)
-        turns = (0.0, math.pi) if self.embodiment is Embodiment.GRIPPER else (0.0, math.pi, math.pi / 2, -math.pi / 2)
-        yaws = sorted((angle + t for t in turns), key=lambda y: _angle_gap(y, current_yaw))
-        if self.embodiment is Embodiment.SUCTION:
-            yaws = [angle + t for t in turns]
+        if self.embodiment is Embodiment.GRIPPER:
+            # Two-finger symmetry: yaw and yaw + pi grasp alike; take the one nearer the wrist first.
+            yaws = sorted((angle, angle + math.pi), key=lambda y: _angle_gap(y, current_yaw))
+        else:
+            # The round cup looks the same at any yaw: the requested one first, then quarter turns.
+            yaws = [angle + t for t in (0.0, math.pi, math.pi / 2, -math.pi / 2)]
         first_error: MotionError | None = None
         for yaw in yaws:
             rotation = tool_rotation(pointing_to, yaw)

@@ -7,12 +7,12 @@ signatures here are the real ones of `nesycr.env.api.PrimitiveAPI` (a test keeps
 from __future__ import annotations
 
 from dataclasses import dataclass
-from enum import Enum
+from enum import StrEnum
 
 from nesycr.embodiment import Embodiment
 
 
-class Family(str, Enum):
+class Family(StrEnum):
     PERCEPTION = "perception"
     ACTION = "action"
 

@@ -19,7 +19,7 @@ from nesycr.embodiment import Embodiment
 from nesycr.errors import ConfigError
 
 TaskName = Literal["pick_place", "sweep", "put_in_hinge", "put_in_prismatic"]
-TASK_NAMES: tuple[str, ...] = ("pick_place", "sweep", "put_in_hinge", "put_in_prismatic")
+TASK_NAMES: tuple[TaskName, ...] = ("pick_place", "sweep", "put_in_hinge", "put_in_prismatic")
 AXES: tuple[str, ...] = ("obst", "affo", "grip", "vacu", "comb")
 DENSITIES: tuple[str, ...] = ("low", "medium", "high")
 SUBTASKS_PER_DENSITY = {"low": 2, "medium": 3, "high": 4}

@@ -43,7 +43,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from nesycr.embodiment import Embodiment
-from nesycr.env.api import PrimitiveAPI
+from nesycr.env.api import ActionCall, PrimitiveAPI
 from nesycr.env.config import ScenarioSide, Side, SubtaskConfig
 from nesycr.env.expert import run_expert
 from nesycr.env.observer import observe
@@ -386,7 +386,11 @@ class KeyframeRecorder:
         self.renderer = Renderer(world.model) if frames_dir is not None else None
         self.keyframes: list[Keyframe] = []
 
-    def __call__(self, action: str) -> None:
+    def __call__(self, call: ActionCall) -> None:
+        """The API's keyframe hook: one keyframe after each successful action call."""
+        self.snapshot(call.text)
+
+    def snapshot(self, action: str) -> None:
         world = self.world
         index = len(self.keyframes)
         objects = {name: self._object_state(name) for name in world.object_names}
@@ -445,7 +449,7 @@ def record_demonstration(
     recorder = KeyframeRecorder(world, embodiment_atom=side.embodiment_atom, frames_dir=frames_dir)
     api = PrimitiveAPI(world)
     try:
-        recorder(RESET_ACTION)
+        recorder.snapshot(RESET_ACTION)
         api.keyframe_hook = recorder
         generator = rng if rng is not None else scene.rng()
         error: str | None = None

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
 
+import mujoco
 import numpy as np
 
 from nesycr.errors import EnvError
@@ -26,7 +27,7 @@ def as_aabb(box: Sequence[Sequence[float]] | np.ndarray) -> np.ndarray:
     return arr
 
 
-def aabb_from_center(center: Sequence[float], half: Sequence[float]) -> np.ndarray:
+def aabb_from_center(center: Sequence[float] | np.ndarray, half: Sequence[float] | np.ndarray) -> np.ndarray:
     c = np.asarray(center, dtype=float)
     h = np.abs(np.asarray(half, dtype=float))
     return np.stack([c - h, c + h])
@@ -113,7 +114,7 @@ def rotated_half_extents(half_in_frame: np.ndarray, rot: np.ndarray) -> np.ndarr
     return np.abs(np.asarray(rot, dtype=float)) @ np.asarray(half_in_frame, dtype=float)
 
 
-def geoms_world_aabb(model: object, data: object, geom_ids: Sequence[int]) -> np.ndarray:
+def geoms_world_aabb(model: mujoco.MjModel, data: mujoco.MjData, geom_ids: Sequence[int]) -> np.ndarray:
     """World AABB of the union of compiled MuJoCo geoms, from each geom's own local box.
 
     Uses `model.geom_aabb` (centre and half size in the geom frame) and the geoms' current
@@ -123,9 +124,9 @@ def geoms_world_aabb(model: object, data: object, geom_ids: Sequence[int]) -> np
         raise EnvError("geoms_world_aabb needs at least one geom id")
     boxes = []
     for gid in geom_ids:
-        local = np.asarray(model.geom_aabb[gid], dtype=float)  # type: ignore[attr-defined]
-        rot = np.asarray(data.geom_xmat[gid], dtype=float).reshape(3, 3)  # type: ignore[attr-defined]
-        pos = np.asarray(data.geom_xpos[gid], dtype=float)  # type: ignore[attr-defined]
+        local = np.asarray(model.geom_aabb[gid], dtype=float)
+        rot = np.asarray(data.geom_xmat[gid], dtype=float).reshape(3, 3)
+        pos = np.asarray(data.geom_xpos[gid], dtype=float)
         c = pos + rot @ local[:3]
         boxes.append(aabb_from_center(c, rotated_half_extents(local[3:], rot)))
     return union(boxes)

@@ -61,7 +61,8 @@ def _slerp_rotation(start: np.ndarray, end: np.ndarray, s: float) -> np.ndarray:
     quat = np.empty(4)
     mujoco.mju_axisAngle2Quat(quat, axis, s * angle)
     mujoco.mju_quat2Mat(rot, quat)
-    return rot.reshape(3, 3) @ start
+    turned: np.ndarray = rot.reshape(3, 3) @ start
+    return turned
 
 
 def plan_segment(

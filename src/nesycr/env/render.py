@@ -11,8 +11,11 @@ from __future__ import annotations
 
 import io
 import math
+import os
+import sys
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -29,6 +32,7 @@ TAG_OFFSET_PX = 10
 """Tags sit just below the projected centre, so the object itself stays visible."""
 TAG_TEXT_RGB = (255, 40, 40)
 TAG_BOX_RGB = (0, 0, 0)
+MAX_GEOMS = 10000
 
 
 @dataclass(frozen=True)
@@ -158,35 +162,76 @@ def _camera_id(model: mujoco.MjModel, camera: str) -> int:
     cam_id = int(mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera))
     if cam_id < 0:
         names = [model.camera(i).name for i in range(model.ncam)]
-        raise EnvError(
-            f"the scene has no camera {camera!r} (it has {names}): build it with the scene's cameras"
-        )
+        raise EnvError(f"the scene has no camera {camera!r} (it has {names}): build it with the scene's cameras")
     return cam_id
+
+
+def _gl_context(width: int, height: int) -> Any:
+    """An off-screen OpenGL context from the backend MUJOCO_GL names (EGL when unset, CGL on macOS).
+
+    The backend is chosen here, when the first renderer opens, not when mujoco was first
+    imported, so rendering works whatever imported mujoco before `nesycr.env`.
+    """
+    backend = os.environ.get("MUJOCO_GL", "").strip().lower() or ("cgl" if sys.platform == "darwin" else "egl")
+    try:
+        if backend == "egl":
+            from mujoco.egl import GLContext
+        elif backend == "osmesa":
+            from mujoco.osmesa import GLContext  # type: ignore[no-redef]
+        elif backend == "cgl":
+            from mujoco.cgl import GLContext  # type: ignore[no-redef]
+        else:
+            from mujoco.glfw import GLContext  # type: ignore[no-redef]
+        return GLContext(width, height)
+    except Exception as error:
+        raise EnvError(
+            f"cannot open an off-screen OpenGL context with MUJOCO_GL={backend!r} ({error}); on a headless "
+            "Linux machine install EGL (libegl1) or OSMesa (libosmesa6) and set MUJOCO_GL=egl or osmesa"
+        ) from error
 
 
 class Renderer:
     """Renders the three demonstration views of a compiled model at a fixed size.
 
-    One MuJoCo renderer (an off-screen GL context) is reused for every frame; call `close`
-    when done, or use the renderer as a context manager.
+    One off-screen GL context and MuJoCo render context are reused for every frame; call
+    `close` when done, or use the renderer as a context manager.
     """
 
-    def __init__(
-        self, model: mujoco.MjModel, *, size: int = IMAGE_SIZE, views: Sequence[str] = VIEWS
-    ) -> None:
-        for view in views:
-            _camera_id(model, view)
-        if size > model.vis.global_.offwidth or size > model.vis.global_.offheight:
-            model.vis.global_.offwidth = max(size, model.vis.global_.offwidth)
-            model.vis.global_.offheight = max(size, model.vis.global_.offheight)
+    def __init__(self, model: mujoco.MjModel, *, size: int = IMAGE_SIZE, views: Sequence[str] = VIEWS) -> None:
+        self._cameras = {view: _camera_id(model, view) for view in views}
+        model.vis.global_.offwidth = max(size, model.vis.global_.offwidth)
+        model.vis.global_.offheight = max(size, model.vis.global_.offheight)
         self._model = model
         self._size = size
         self._views = tuple(views)
-        self._renderer = mujoco.Renderer(model, height=size, width=size)
+        self._context = _gl_context(size, size)
+        self._context.make_current()
+        self._scene = mujoco.MjvScene(model, maxgeom=MAX_GEOMS)
+        self._option = mujoco.MjvOption()
+        self._camera = mujoco.MjvCamera()
+        self._camera.type = mujoco.mjtCamera.mjCAMERA_FIXED
+        self._render_context = mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_100)
+        mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, self._render_context)
+        self._rect = mujoco.MjrRect(0, 0, size, size)
+        self._closed = False
 
     @property
     def views(self) -> tuple[str, ...]:
         return self._views
+
+    def rgb(self, data: mujoco.MjData, view: str) -> np.ndarray:
+        """One view's image, shape (size, size, 3), uint8, top row first."""
+        if self._closed:
+            raise EnvError("this renderer is closed; create a new Renderer")
+        self._context.make_current()
+        self._camera.fixedcamid = self._cameras[view]
+        mujoco.mjv_updateScene(
+            self._model, data, self._option, None, self._camera, mujoco.mjtCatBit.mjCAT_ALL, self._scene
+        )
+        mujoco.mjr_render(self._rect, self._scene, self._render_context)
+        pixels = np.empty((self._size, self._size, 3), dtype=np.uint8)
+        mujoco.mjr_readPixels(pixels, None, self._rect, self._render_context)
+        return np.flipud(pixels).copy()
 
     def render(self, data: mujoco.MjData, centres: Mapping[str, Sequence[float]]) -> dict[str, RenderedView]:
         """Each view's image plus tags for the given {name: world point} (AABB centres)."""
@@ -194,19 +239,17 @@ class Renderer:
         points = np.array([list(centres[n]) for n in names], dtype=float).reshape(-1, 3)
         result: dict[str, RenderedView] = {}
         for view in self._views:
-            self._renderer.update_scene(data, camera=view)
-            rgb = self._renderer.render().copy()
+            rgb = self.rgb(data, view)
             pixels, depth = project_points(self._model, data, view, points, self._size, self._size)
-            anchors = {
-                name: (float(pixels[i, 0]), float(pixels[i, 1]))
-                for i, name in enumerate(names)
-                if depth[i] > 0
-            }
+            anchors = {name: (float(pixels[i, 0]), float(pixels[i, 1])) for i, name in enumerate(names) if depth[i] > 0}
             result[view] = RenderedView(view=view, rgb=rgb, tags=layout_tags(anchors, self._size, self._size))
         return result
 
     def close(self) -> None:
-        self._renderer.close()
+        if not self._closed:
+            self._closed = True
+            self._render_context.free()
+            self._context.free()
 
     def __enter__(self) -> Renderer:
         return self

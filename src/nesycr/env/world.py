@@ -16,7 +16,7 @@ import mujoco
 import numpy as np
 
 from nesycr.embodiment import Embodiment
-from nesycr.env.interfaces import SceneObject
+from nesycr.env.interfaces import ObjectKind, SceneObject
 from nesycr.env.robot.kinematics import HOME, PandaChain
 from nesycr.env.robot.panda import FINGER_RANGE, RobotHandles, robot_handles, weld_name
 from nesycr.errors import EnvError, MotionError, UnknownObjectError
@@ -29,6 +29,11 @@ HANDLE_LEASH = 0.1
 HINGE_TORQUE = 1.0
 DRAWER_FORCE = 8.0
 FLOOR_TOP = 0.5
+FURNITURE_CONTYPE = 4
+"""Fixed and articulated objects (boxes, trays, board, lid, drawers, handles) get this contact bit:
+free objects and the table still touch them, the robot does not. Lids and drawers move through
+their handles (the drag below), and without a collision-aware planner a hand brushing a cabinet
+would only block motions."""
 
 
 class SceneLike(Protocol):
@@ -69,7 +74,8 @@ class World:
         self.chain = PandaChain(self._embodiment, base_pos=tuple(scene.spec.body(self.robot.base_body).pos))
         self.model = scene.spec.compile()
         self.model.opt.timestep = timestep
-        self.model.opt.integrator = mujoco.mjtIntegrator.mjINTEGRATOR_IMPLICITFAST
+        self.model.opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+        self._set_contact_classes(scene.objects)
         self.data = mujoco.MjData(self.model)
         self._objects = {obj.name: obj for obj in scene.objects}
         self._names = tuple(obj.name for obj in scene.objects)
@@ -191,11 +197,13 @@ class World:
 
     @property
     def arm_q(self) -> np.ndarray:
-        return self.data.qpos[self._arm_qpos].copy()
+        q: np.ndarray = self.data.qpos[self._arm_qpos].copy()
+        return q
 
     @property
     def arm_target(self) -> np.ndarray:
-        return self.data.ctrl[self._arm_act].copy()
+        target: np.ndarray = self.data.ctrl[self._arm_act].copy()
+        return target
 
     def tool_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """World position and rotation of the tool point, as MuJoCo last computed them."""
@@ -282,6 +290,16 @@ class World:
         self.data.qfrc_applied[:] = 0.0
 
     # --- internals -------------------------------------------------------------------------
+
+    def _set_contact_classes(self, objects: Sequence[SceneObject]) -> None:
+        for obj in objects:
+            if obj.kind.movable or obj.kind is ObjectKind.FLOOR:
+                continue
+            for geom in obj.geoms:
+                g = self.model.geom(geom).id
+                if self.model.geom_contype[g] or self.model.geom_conaffinity[g]:
+                    self.model.geom_contype[g] = FURNITURE_CONTYPE
+                    self.model.geom_conaffinity[g] = 1
 
     def _joint_of(self, name: str) -> int:
         obj = self.scene_object(name)

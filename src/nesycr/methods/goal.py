@@ -22,6 +22,4 @@ def default_goal(states: Sequence[State], operators: Sequence[Operator]) -> tupl
         return ()
     made = frozenset(atom for op in operators for atom in op.add)
     final = states[-1]
-    return tuple(
-        Literal(atom) for atom in sorted(final & made) if atom.predicate not in EFFECTOR_PREDICATES
-    )
+    return tuple(Literal(atom) for atom in sorted(final & made) if atom.predicate not in EFFECTOR_PREDICATES)

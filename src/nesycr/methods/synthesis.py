@@ -23,9 +23,7 @@ from nesycr.symbolic.operators import Operator
 
 PYTHON_TAGS = frozenset({"python", "py", "python3"})
 
-_FENCE = re.compile(
-    r"^[ \t]*```[ \t]*([A-Za-z0-9_+.-]*)[^\n]*\n(.*?)^[ \t]*```[ \t]*$", re.MULTILINE | re.DOTALL
-)
+_FENCE = re.compile(r"^[ \t]*```[ \t]*([A-Za-z0-9_+.-]*)[^\n]*\n(.*?)^[ \t]*```[ \t]*$", re.MULTILINE | re.DOTALL)
 
 
 class SpecificationLike(Protocol):

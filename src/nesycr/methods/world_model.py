@@ -72,9 +72,7 @@ def merge_unchanged(states: Sequence[State]) -> tuple[tuple[State, ...], tuple[i
     return tuple(kept), tuple(index)
 
 
-def check_transition(
-    before: State, after: State, op: Operator, predicates: PredicateSet, typing: Typing
-) -> str | None:
+def check_transition(before: State, after: State, op: Operator, predicates: PredicateSet, typing: Typing) -> str | None:
     """None when `op` verifies for before -> after, else what is wrong, for the reasoner to read."""
     try:
         predicates.check_all([*op.preconditions, *op.effects])
@@ -118,9 +116,7 @@ def build_world_model(
     trace: list[LabelAttempt] = []
     for t in range(1, len(kept)):
         before, after = kept[t - 1], kept[t]
-        views = (
-            (*images[keyframes[t - 1]], *images[keyframes[t]]) if len(images) > keyframes[t] else ()
-        )
+        views = (*images[keyframes[t - 1]], *images[keyframes[t]]) if len(images) > keyframes[t] else ()
         feedback = ""
         accepted: Operator | None = None
         for attempt in range(1, max_tries + 1):

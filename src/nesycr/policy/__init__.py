@@ -8,7 +8,7 @@ from nesycr.policy.check import MAX_SOURCE_CHARS, CheckedProgram, check_program
 from nesycr.policy.limits import Limits
 from nesycr.policy.outcome import ApiCall, PlainValue, PolicyOutcome, PolicyStatus
 from nesycr.policy.sandbox import run_policy
-from nesycr.policy.vocabulary import API_ERROR, SAFE_BUILTINS, SAFE_EXCEPTIONS, SAFE_METHODS
+from nesycr.policy.vocabulary import API_ERROR, SAFE_BUILTINS, SAFE_EXCEPTIONS, SAFE_METHODS, describe_rules
 
 __all__ = [
     "API_ERROR",
@@ -23,5 +23,6 @@ __all__ = [
     "PolicyOutcome",
     "PolicyStatus",
     "check_program",
+    "describe_rules",
     "run_policy",
 ]

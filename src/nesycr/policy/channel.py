@@ -56,9 +56,7 @@ class ParentChannel:
             return None
         (size,) = _HEADER.unpack(header)
         if size > self.max_frame_bytes:
-            raise ProtocolViolation(
-                f"a message of {size} bytes, more than the limit of {self.max_frame_bytes}"
-            )
+            raise ProtocolViolation(f"a message of {size} bytes, more than the limit of {self.max_frame_bytes}")
         payload = self._take(size, deadline)
         if payload is None:
             return None

@@ -84,9 +84,7 @@ class CheckedProgram:
     """The functions it defines itself."""
 
 
-def check_program(
-    source: str, allowed_calls: Collection[str], *, max_chars: int = MAX_SOURCE_CHARS
-) -> CheckedProgram:
+def check_program(source: str, allowed_calls: Collection[str], *, max_chars: int = MAX_SOURCE_CHARS) -> CheckedProgram:
     """Check a policy program's syntax tree; raise `PolicyRejected` at the first rule it breaks."""
     api = _validated_api(allowed_calls)
     if len(source) > max_chars:
@@ -239,25 +237,19 @@ class _Checker:
                 f"({', '.join(sorted(SAFE_BUILTINS))}) or names the program assigns",
             )
 
-    def _check_attribute(
-        self, node: ast.Attribute, callees: set[int], known: set[str] | frozenset[str]
-    ) -> None:
+    def _check_attribute(self, node: ast.Attribute, callees: set[int], known: set[str] | frozenset[str]) -> None:
         if isinstance(node.value, ast.Name):
             self._check_name(node.value, known)  # so `np.array` is refused as np, with the hint
         self._check_identifier(node, node.attr, "attribute")
         if id(node) not in callees or not isinstance(node.ctx, ast.Load):
-            self._refuse(
-                node, f"attribute access {node.attr!r} is not allowed: only method calls such as x.append(v)"
-            )
+            self._refuse(node, f"attribute access {node.attr!r} is not allowed: only method calls such as x.append(v)")
         if node.attr not in SAFE_METHODS:
             self._refuse(
                 node,
                 f"method {node.attr!r} is not allowed; allowed methods: {', '.join(sorted(SAFE_METHODS))}",
             )
 
-    def _check_call(
-        self, node: ast.Call, callable_names: frozenset[str], known: set[str] | frozenset[str]
-    ) -> None:
+    def _check_call(self, node: ast.Call, callable_names: frozenset[str], known: set[str] | frozenset[str]) -> None:
         func = node.func
         if isinstance(func, ast.Attribute):
             return  # checked as an attribute: only a whitelisted method

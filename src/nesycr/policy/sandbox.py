@@ -43,6 +43,7 @@ MAX_CALL_BYTES = 1 << 20
 """Largest encoded API call: the API's arguments are names, numbers and short lists."""
 _FRAME_OVERHEAD_BYTES = 1 << 16
 _STDERR_TAIL_BYTES = 2000
+_MAX_ERROR_CHARS = 4000
 
 Api = Mapping[str, Callable[..., object]]
 
@@ -50,6 +51,9 @@ Api = Mapping[str, Callable[..., object]]
 def run_policy(source: str, api: Api, limits: Limits | None = None) -> PolicyOutcome:
     """Check `source`, then run it with the functions of `api` as its only means of acting."""
     limits = limits or Limits()
+    for name, function in api.items():
+        if not callable(function):
+            raise SandboxError(f"API entry {name!r} is a {type(function).__name__}, not a function")
     started = time.monotonic()
     try:
         program = check_program(source, api.keys())
@@ -90,8 +94,7 @@ class _Run:
             channel = ParentChannel(
                 process.stdout.fileno(),
                 process.stdin.fileno(),
-                max_frame_bytes=max(12 * (self.limits.max_output_bytes + 1), MAX_CALL_BYTES)
-                + _FRAME_OVERHEAD_BYTES,
+                max_frame_bytes=max(12 * (self.limits.max_output_bytes + 1), MAX_CALL_BYTES) + _FRAME_OVERHEAD_BYTES,
             )
             end: dict[str, Any] | None = None
             stop: _Stop | None = None
@@ -186,12 +189,11 @@ class _Run:
         text = message.get("text")
         if not isinstance(text, str):
             raise ProtocolViolation("a print message without text")
-        self.output.append(text)
-        self.output_bytes += len(text.encode("utf-8"))
+        data = text.encode("utf-8", "replace")
+        self.output.append(data.decode("utf-8"))
+        self.output_bytes += len(data)
         if self.output_bytes > self.limits.max_output_bytes:
-            return _Stop(
-                PolicyStatus.KILLED, f"the program printed more than {self.limits.max_output_bytes} bytes"
-            )
+            return _Stop(PolicyStatus.KILLED, f"the program printed more than {self.limits.max_output_bytes} bytes")
         return None
 
     def _call(self, message: dict[str, Any]) -> tuple[dict[str, Any], float]:
@@ -202,6 +204,8 @@ class _Run:
             value = self.api[name](*args, **kwargs)
         except Exception as error:
             seconds = time.monotonic() - began
+            text = str(error)
+            text = text if len(text) <= _MAX_ERROR_CHARS else text[:_MAX_ERROR_CHARS] + "..."
             record = ApiCall(
                 name,
                 _frozen_args(args),
@@ -209,12 +213,12 @@ class _Run:
                 line,
                 ok=False,
                 error_type=type(error).__name__,
-                error=str(error),
+                error=text,
                 seconds=seconds,
             )
             self.calls.append(record)
             bases = [cls.__name__ for cls in type(error).__mro__]
-            return {"ok": False, "type": type(error).__name__, "bases": bases, "message": str(error)}, seconds
+            return {"ok": False, "type": type(error).__name__, "bases": bases, "message": text}, seconds
         seconds = time.monotonic() - began
         plain = to_worker(value, f"the value returned by API function {name!r}")
         self.calls.append(
@@ -240,9 +244,7 @@ class _Run:
             return _from_end(end, self.limits)
         if os.WIFSIGNALED(status):
             number = os.WTERMSIG(status)
-            if number == signal.SIGXCPU or (
-                number == signal.SIGKILL and cpu >= math.ceil(self.limits.cpu_seconds)
-            ):
+            if number == signal.SIGXCPU or (number == signal.SIGKILL and cpu >= math.ceil(self.limits.cpu_seconds)):
                 return (
                     PolicyStatus.TIMEOUT,
                     f"the program ran past its CPU-time limit of {self._cpu_limit()} s",

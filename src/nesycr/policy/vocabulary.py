@@ -76,3 +76,29 @@ def project_error_hierarchy() -> tuple[tuple[str, str], ...]:
 def exception_names() -> frozenset[str]:
     """Every exception class name bound in a program's namespace."""
     return frozenset(SAFE_EXCEPTIONS) | {API_ERROR} | {name for name, _ in project_error_hierarchy()}
+
+
+def describe_rules() -> str:
+    """The sandbox's language, as comment lines a code writer can put after the API reference.
+
+    Built from the lists above, so what a model is told and what the check enforces
+    cannot drift apart. (The methods layer sits below this one; the caller that builds
+    the code request appends this text.)
+    """
+    return (
+        "\n".join(
+            [
+                "# The program runs in a sandbox:",
+                "# - Nothing can be imported; numpy and math are not available. Positions, sizes and boxes",
+                "#   are lists of floats: compute on their elements, e.g. [p[0], p[1], p[2] + 0.05];",
+                "#   d ** 0.5 is a square root.",
+                f"# - Builtins: {', '.join(sorted(SAFE_BUILTINS))}.",
+                f"# - Methods (the only attribute access): {', '.join(sorted(SAFE_METHODS))}.",
+                "# - Format text with f-strings (str.format is not available).",
+                "# - No names starting with '_'; no class, lambda, yield, with, global, nonlocal or async.",
+                "# - A failed API call raises an error named as in the API (e.g. EmbodimentError, MotionError);",
+                f"#   `except {API_ERROR}:` catches any of them.",
+            ]
+        )
+        + "\n"
+    )

@@ -1,8 +1,10 @@
 """The child side of the sandbox: runs one checked program under process limits.
 
-Started by `sandbox.run_policy` as `python -S -s -P worker.py` with an empty
-environment, so it loads the standard library and nothing else: no site-packages, no
-project code, no simulator, no user settings. It reads one start message (the program,
+Started by `sandbox.run_policy` as `python -S -P worker.py` with an environment that
+holds only `PYTHONHASHSEED=0`, so it loads the standard library and nothing else: no
+site-packages, no project code, no simulator, no user settings. (This file therefore
+imports nothing from the project, and repeats the few lines of framing it shares with
+`channel.py`.) It reads one start message (the program,
 the names to bind, the limits) from the parent, lowers its own resource limits, and
 runs the program with a namespace holding only the safe builtins, the sandbox's
 exception classes and one stub per API function. A stub sends the call to the parent,
@@ -56,9 +58,7 @@ class Channel:
         (size,) = _HEADER.unpack(self._read_exactly(_HEADER.size))
         message = json.loads(self._read_exactly(size).decode("utf-8"))
         if not isinstance(message, dict):
-            raise RuntimeError(
-                f"sandbox protocol: expected a JSON object from the parent, got {message!r:.80}"
-            )
+            raise RuntimeError(f"sandbox protocol: expected a JSON object from the parent, got {message!r:.80}")
         return message
 
     def _read_exactly(self, size: int) -> bytes:
@@ -87,9 +87,7 @@ def plain(value: object, where: str, depth: int = 0) -> object:
         if depth >= _MAX_DEPTH:
             raise TypeError(f"{where} is nested more than {_MAX_DEPTH} lists deep")
         return [plain(item, where, depth + 1) for item in value]
-    raise TypeError(
-        f"{where} must be a number, string, bool, None or a list of them, not {type(value).__name__}"
-    )
+    raise TypeError(f"{where} must be a number, string, bool, None or a list of them, not {type(value).__name__}")
 
 
 class Namespace:
@@ -103,14 +101,10 @@ class Namespace:
         self.channel = channel
         self.output_left = int(start["limits"]["max_output_bytes"]) + 1
         self.max_call_bytes = int(start["limits"]["max_call_bytes"])
-        self.classes: dict[str, type[BaseException]] = {
-            name: getattr(builtins, name) for name in start["exceptions"]
-        }
+        self.classes: dict[str, type[BaseException]] = {name: getattr(builtins, name) for name in start["exceptions"]}
         self.classes["ApiError"] = ApiError
         for name, parent in start["errors"]:
-            self.classes[name] = type(
-                name, (self.classes[parent],), {"__doc__": f"Mirror of the API's {name}."}
-            )
+            self.classes[name] = type(name, (self.classes[parent],), {"__doc__": f"Mirror of the API's {name}."})
         self.api_classes: dict[str, type[BaseException]] = {}
         self.builtins: dict[str, Any] = {name: getattr(builtins, name) for name in start["builtins"]}
         self.builtins["print"] = self.print
@@ -158,9 +152,10 @@ class Namespace:
             raise TypeError("print: sep and end must be strings or None")
         text = (" " if sep is None else sep).join(str(v) for v in values) + ("\n" if end is None else end)
         if self.output_left > 0:
-            text = text[: self.output_left]
-            self.output_left -= len(text.encode("utf-8"))
-            self.channel.send({"op": "print", "text": text})
+            # Lone surrogates cannot be written as UTF-8 anywhere downstream: replace them here.
+            data = text[: self.output_left].encode("utf-8", "replace")
+            self.output_left -= len(data)
+            self.channel.send({"op": "print", "text": data.decode("utf-8")})
 
 
 def apply_limits(limits: dict[str, Any]) -> None:
@@ -178,11 +173,7 @@ def apply_limits(limits: dict[str, Any]) -> None:
 
 def program_line(error: BaseException) -> int:
     """The line of the program where the error surfaced (the innermost program frame)."""
-    lines = [
-        frame.lineno
-        for frame in traceback.extract_tb(error.__traceback__)
-        if frame.filename == PROGRAM_FILENAME
-    ]
+    lines = [frame.lineno for frame in traceback.extract_tb(error.__traceback__) if frame.filename == PROGRAM_FILENAME]
     return lines[-1] if lines and lines[-1] is not None else 0
 
 
@@ -204,6 +195,9 @@ class MemoryWatch:
     Reaching the memory limit is a failure of the run even when the program recovers, so
     a trace function watches for the exception events of every frame. Line events are
     switched off, so the cost is one Python call per function call, not per line.
+    CPython turns tracing off if the trace function itself fails (a RecursionError at
+    the stack limit can do that); the address-space limit holds either way, only the
+    report of a caught MemoryError is then lost.
     """
 
     def __init__(self) -> None:

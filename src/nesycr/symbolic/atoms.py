@@ -41,6 +41,7 @@ class Atom:
 
     predicate: str
     args: tuple[str, ...] = ()
+    _hash: int = field(default=0, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         check_name(self.predicate, "predicate name")
@@ -48,6 +49,15 @@ class Atom:
         for arg in args:
             check_term(arg)
         object.__setattr__(self, "args", args)
+        # Cached: states are sets of atoms, and every membership test would re-hash the tuple.
+        object.__setattr__(self, "_hash", hash((self.predicate, args)))
+
+    def __hash__(self) -> int:
+        return self._hash
+
+    def __reduce__(self) -> tuple[type[Atom], tuple[str, tuple[str, ...]]]:
+        """Pickle by value, so the hash is recomputed in the process that loads it."""
+        return (Atom, (self.predicate, self.args))
 
     @property
     def is_ground(self) -> bool:
@@ -68,10 +78,18 @@ class Literal:
 
     atom: Atom
     positive: bool = True
+    _hash: int = field(default=0, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if not isinstance(self.atom, Atom):
             raise SymbolicError(f"a literal wraps an Atom, got {self.atom!r}")
+        object.__setattr__(self, "_hash", hash((self.atom, self.positive)))
+
+    def __hash__(self) -> int:
+        return self._hash
+
+    def __reduce__(self) -> tuple[type[Literal], tuple[Atom, bool]]:
+        return (Literal, (self.atom, self.positive))
 
     def negate(self) -> Literal:
         return Literal(self.atom, not self.positive)

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Set as AbstractSet
 from dataclasses import dataclass, field
+from functools import cached_property
 
 from nesycr.errors import SymbolicError
 from nesycr.symbolic.atoms import Atom, Condition, Forall, Literal, State, objects_of
@@ -38,7 +40,7 @@ DEFAULT_TYPING = Typing()
 
 def ground_conditions(
     conditions: Iterable[Condition],
-    state: State,
+    state: AbstractSet[Atom],
     typing: Typing = DEFAULT_TYPING,
     extra_objects: Iterable[str] = (),
 ) -> tuple[Literal, ...]:
@@ -57,19 +59,15 @@ def ground_conditions(
 
 
 def violations(
-    state: State,
+    state: AbstractSet[Atom],
     conditions: Sequence[Condition],
     typing: Typing = DEFAULT_TYPING,
     extra_objects: Iterable[str] = (),
 ) -> tuple[Literal, ...]:
     """The ground literals among `conditions` that do not hold in `state`, in order, once each."""
-    seen: set[Literal] = set()
-    out: list[Literal] = []
-    for lit in ground_conditions(conditions, state, typing, extra_objects):
-        if lit not in seen and (lit.atom in state) != lit.positive:
-            seen.add(lit)
-            out.append(lit)
-    return tuple(out)
+    ground = ground_conditions(conditions, state, typing, extra_objects)
+    failing = [lit for lit in ground if (lit.atom in state) != lit.positive]
+    return tuple(dict.fromkeys(failing))
 
 
 def unmet_preconditions(
@@ -121,15 +119,27 @@ def verify(state: State, operator: Operator, typing: Typing = DEFAULT_TYPING) ->
 
 @dataclass(frozen=True)
 class Rollout:
-    """A procedure run forward from a state until it ends or an action's preconditions fail."""
+    """A procedure run forward from a state until it ends or an action's preconditions fail.
+
+    Only the state reached is stored; `states` replays the executed prefix on first use, so a
+    rollout costs O(|preconditions| + |effects|) per action instead of a state copy per action.
+    """
 
     initial: State
     procedure: tuple[Operator, ...]
-    states: tuple[State, ...]
     failed_index: int | None
     violated: tuple[Literal, ...]
     goal: tuple[Condition, ...]
     unmet_goal: tuple[Literal, ...]
+    reached: State
+
+    @cached_property
+    def states(self) -> tuple[State, ...]:
+        """s0 .. the state reached: the initial state and the state after each executed action."""
+        out = [self.initial]
+        for op in self.executed:
+            out.append(apply_effects(out[-1], op))
+        return tuple(out)
 
     @property
     def executed(self) -> tuple[Operator, ...]:
@@ -147,7 +157,7 @@ class Rollout:
     @property
     def state(self) -> State:
         """The state reached: after the whole procedure, or just before the failing action."""
-        return self.states[-1]
+        return self.reached
 
     @property
     def valid(self) -> bool:
@@ -173,22 +183,28 @@ def rollout(
 
     The goal is checked in the state reached; on a failed rollout `unmet_goal` still says which
     goal literals do not hold there, which helps a reasoner see how far it is from done.
+    The loop updates one mutable set in place; the frozen state is built once, at the end.
     """
     procedure = tuple(procedure)
-    states: list[State] = [state]
-    current = state
+    current = set(state)
     failed_index: int | None = None
     violated: tuple[Literal, ...] = ()
     for i, op in enumerate(procedure):
-        violated = unmet_preconditions(current, op, typing)
-        if violated:
-            failed_index = i
-            break
-        current = (current - op.delete) | op.add
-        states.append(current)
+        if (
+            op.quantified_preconditions
+            or not op.positive_preconditions <= current
+            or not op.negative_preconditions.isdisjoint(current)
+        ):
+            violated = violations(current, op.preconditions, typing, op.objects)
+            if violated:
+                failed_index = i
+                break
+        current.difference_update(op.delete)
+        current.update(op.add)
+    reached = frozenset(current)
     goal = tuple(goal)
-    unmet = violations(current, goal, typing) if goal else ()
-    return Rollout(state, procedure, tuple(states), failed_index, violated, goal, unmet)
+    unmet = violations(reached, goal, typing) if goal else ()
+    return Rollout(state, procedure, failed_index, violated, goal, unmet, reached)
 
 
 def state_difference(before: State, after: State) -> tuple[frozenset[Atom], frozenset[Atom]]:

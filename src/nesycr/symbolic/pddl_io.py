@@ -406,19 +406,33 @@ def read_problem(source: Source) -> Problem:
 # ---------------------------------------------------------------- ours to library objects
 
 
+_PDDL_NAME = re.compile(r"^[A-Za-z][-_A-Za-z0-9]*$")
+
+
+def _pddl_name(value: str, what: str) -> str:
+    """Our names may hold '.' or start with '_'; PDDL's may not, so refuse rather than mangle."""
+    if not _PDDL_NAME.match(value):
+        raise SymbolicError(
+            f"{what} {value!r} cannot be written as PDDL: a PDDL name is a letter followed by letters, "
+            "digits, '-' or '_'; rename it"
+        )
+    return value
+
+
 def _lib_term(term: str, types: Mapping[str, str]) -> Any:
     from pddl.logic.terms import Constant, Variable
 
-    tags = [types[term]] if types.get(term, ROOT_TYPE) != ROOT_TYPE else []
+    tags = [_pddl_name(types[term], "type")] if types.get(term, ROOT_TYPE) != ROOT_TYPE else []
     if term.startswith("?"):
-        return Variable(term[1:], tags)
-    return Constant(term)
+        return Variable(_pddl_name(term[1:], "variable"), tags)
+    return Constant(_pddl_name(term, "object"))
 
 
 def _lib_atom(atom: Atom, types: Mapping[str, str]) -> Any:
     from pddl.logic.predicates import Predicate as LibPredicate
 
-    return LibPredicate(atom.predicate, *(_lib_term(a, types) for a in atom.args))
+    name = _pddl_name(atom.predicate, "predicate")
+    return LibPredicate(name, *(_lib_term(a, types) for a in atom.args))
 
 
 def _lib_literal(literal: Literal, types: Mapping[str, str]) -> Any:
@@ -434,10 +448,10 @@ def _lib_condition(condition: Condition, types: Mapping[str, str]) -> Any:
 
     if isinstance(condition, Literal):
         return _lib_literal(condition, types)
-    tags = [condition.type_name] if condition.type_name != ROOT_TYPE else []
+    tags = [_pddl_name(condition.type_name, "type")] if condition.type_name != ROOT_TYPE else []
     body = [_lib_literal(lit, {**types, condition.variable: condition.type_name}) for lit in condition.body]
     inner = body[0] if len(body) == 1 else And(*body)
-    return ForallCondition(inner, [Variable(condition.variable[1:], tags)])
+    return ForallCondition(inner, [Variable(_pddl_name(condition.variable[1:], "variable"), tags)])
 
 
 def _lib_and(parts: Sequence[Any]) -> Any:
@@ -454,7 +468,7 @@ def _lib_action(
     types = {p.name: p.type_name for p in params}
     variables = [_lib_term(p.name, types) for p in params]
     pre_parts = [_lib_condition(c, types) for c in pre]
-    return Action(name, variables, _lib_and(pre_parts), _lib_and([_lib_literal(e, types) for e in eff]))
+    return Action(_pddl_name(name, "action name"), variables, _lib_and(pre_parts), _lib_and([_lib_literal(e, types) for e in eff]))
 
 
 def _requirements(values: Iterable[str]) -> list[Any]:
@@ -478,8 +492,8 @@ def write_domain(domain: Domain) -> str:
     predicates = []
     for name, params in domain.predicate_parameters:
         types = {p.name: p.type_name for p in params}
-        predicates.append(LibPredicate(name, *(_lib_term(p.name, types) for p in params)))
-    constants = [Constant(c, t if t != ROOT_TYPE else None) for c, t in domain.constants]
+        predicates.append(LibPredicate(_pddl_name(name, "predicate"), *(_lib_term(p.name, types) for p in params)))
+    constants = [Constant(_pddl_name(c, "object"), t if t != ROOT_TYPE else None) for c, t in domain.constants]
     actions = [_lib_action(s.name, s.parameters, s.preconditions, s.effects) for s in domain.schemas]
     lib = LibDomain(
         domain.name,
@@ -497,7 +511,7 @@ def write_problem(problem: Problem) -> str:
     from pddl.core import Problem as LibProblem
     from pddl.logic.terms import Constant
 
-    objects = [Constant(o, t if t != ROOT_TYPE else None) for o, t in problem.objects]
+    objects = [Constant(_pddl_name(o, "object"), t if t != ROOT_TYPE else None) for o, t in problem.objects]
     lib = LibProblem(
         problem.name,
         domain_name=problem.domain_name,

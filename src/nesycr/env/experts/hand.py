@@ -8,6 +8,7 @@ robot, so each task's script is written once and never switches strict mode off.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import Protocol
 
@@ -68,8 +69,16 @@ class Hand:
             self.api.open_gripper()
 
     def hold_handle(self, handle: str) -> None:
-        """Bring the tool to the handle and take hold of it."""
-        self.api.move_gripper_to(handle, depth=0.0)
+        """Bring the tool onto the handle, hand along the bar, and take hold of it.
+
+        With the hand across the bar its long side reaches into the cabinet face or the lid
+        and blocks the push, so the tool yaw is chosen here rather than by move_gripper_to.
+        """
+        top = self.api.get_obj_bbox(handle)[1][2]
+        centre = self.api.get_obj_pos(handle)
+        size = self.api.get_obj_size(handle)
+        along_x = size[0] >= size[1]
+        self.api.move_to_position([centre[0], centre[1], top], angle=math.pi / 2 if along_x else 0.0)
         if self.suction:
             self.api.attach_vacuum_handle(handle)
         else:
@@ -84,14 +93,20 @@ class Hand:
     def height(self, name: str) -> float:
         return float(self.api.get_obj_size(name)[2])
 
-    def pick(self, name: str) -> None:
-        """Tool to half the object's height below its top, then take hold (facts §3, depth h/2)."""
-        self.api.move_gripper_to(name, depth=self.height(name) / 2.0)
+    def pick(self, name: str, depth_fraction: float = 0.5) -> None:
+        """Tool to a fraction of the object's height below its top, then take hold (facts §3: h/2)."""
+        self.api.move_gripper_to(name, depth=self.height(name) * depth_fraction)
         self.take()
 
-    def place(
-        self, name: str, xy: Sequence[float], support_top: float, extra: float = DROP_CLEARANCE
-    ) -> None:
+    def pick_from_above(self, name: str, clearance: float) -> None:
+        """As `pick` (depth h/2), descending only `clearance` from above: for objects up high,
+        where the usual 0.12 m approach point lies beyond the arm's reach."""
+        top = self.top(name)
+        centre = self.api.get_obj_pos(name)
+        self.api.move_to_position([centre[0], centre[1], top - self.height(name) / 2.0], lift_clearance=clearance)
+        self.take()
+
+    def place(self, name: str, xy: Sequence[float], support_top: float, extra: float = DROP_CLEARANCE) -> None:
         """Carry the held object so its centre is at xy, `extra` above the support, and let go."""
         half = self.height(name) / 2.0
         self.api.move_to_position([float(xy[0]), float(xy[1]), support_top + half + extra])
@@ -100,8 +115,8 @@ class Hand:
     def top(self, name: str) -> float:
         return float(self.api.get_obj_bbox(name)[1][2])
 
-    def clear_to_floor(self, name: str) -> None:
+    def clear_to_floor(self, name: str, depth_fraction: float = 0.5) -> None:
         """Move an object out of the way to a free spot on the table."""
-        self.pick(name)
+        self.pick(name, depth_fraction)
         xy = self.api.get_empty_floor_xy(name)
         self.place(name, xy, self.top("floor"))

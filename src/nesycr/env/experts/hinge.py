@@ -6,6 +6,9 @@ from nesycr.env.experts.hand import Hand
 from nesycr.env.tasks.hinge import HingeTask
 
 DROP_ABOVE = 0.03
+FRUIT_DEPTH = 0.25
+"""Fruits are taken a quarter of their height below the top: at half height the fingers, barely
+wider than a fruit, push it away (off the lid at obst_level 2) before they close."""
 
 
 def open_lid(hand: Hand, task: HingeTask) -> None:
@@ -31,11 +34,11 @@ def close_lid(hand: Hand, task: HingeTask) -> None:
 def solve_hinge(hand: Hand, task: HingeTask) -> None:
     api = hand.api
     if task.fruit_on_lid is not None:
-        hand.clear_to_floor(task.fruit_on_lid)
+        hand.clear_to_floor(task.fruit_on_lid, depth_fraction=FRUIT_DEPTH)
     if task.lid_starts_closed:
         open_lid(hand, task)
     for fruit in task.goal_objects:
-        hand.pick(fruit)
+        hand.pick(fruit, FRUIT_DEPTH)
         body = api.get_obj_pos(task.body)
         hand.place(fruit, (body[0], body[1]), hand.top(task.body), extra=DROP_ABOVE)
     close_lid(hand, task)

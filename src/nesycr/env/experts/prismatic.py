@@ -12,6 +12,8 @@ TRAVEL_FRACTION = 0.85
 DROP_NOISE = 0.02
 """Half-width of the uniform xy jitter of each drop point, drawn from the expert's generator."""
 LIFT_AFTER_OPEN = 0.05
+HIGH_PICK_CLEARANCE = 0.05
+"""The cylinders start on the cabinet top, too high for the usual 0.12 m approach from above."""
 
 
 def slide(hand: Hand, handle: str, direction: str, travel: float) -> None:
@@ -29,7 +31,7 @@ def solve_prismatic(hand: Hand, task: PrismaticTask, rng: np.random.Generator) -
         slide(hand, task.handle, task.open_direction, travel)
         api.move_parallel("up", LIFT_AFTER_OPEN)
     for cylinder in task.goal_objects:
-        hand.pick(cylinder)
+        hand.pick_from_above(cylinder, HIGH_PICK_CLEARANCE)
         centre = api.get_obj_pos(task.drawer)
         height = api.get_obj_size(task.drawer)[2]
         nx, ny = rng.uniform(-DROP_NOISE, DROP_NOISE, size=2)

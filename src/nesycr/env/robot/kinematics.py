@@ -92,7 +92,8 @@ def tool_rotation(pointing_to: str, yaw: float) -> np.ndarray:
 
     `yaw` turns the tool about its approach axis; pointing down at yaw 0 the fingers close along y.
     """
-    return _POINTING_FRAMES[check_pointing(pointing_to)] @ rot_z(yaw) @ _DOWN
+    rotation: np.ndarray = _POINTING_FRAMES[check_pointing(pointing_to)] @ rot_z(yaw) @ _DOWN
+    return rotation
 
 
 def tool_yaw(rotation: np.ndarray, pointing_to: str) -> float:
@@ -109,18 +110,18 @@ def approach_direction(pointing_to: str) -> np.ndarray:
 def rotation_error(target: np.ndarray, current: np.ndarray) -> np.ndarray:
     """Axis-angle vector rotating `current` onto `target`, in the world frame."""
     r = target @ current.T
-    cos = max(-1.0, min(1.0, (np.trace(r) - 1.0) / 2.0))
-    angle = math.acos(cos)
     axis = np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]])
-    norm = np.linalg.norm(axis)
-    if angle < 1e-9:
+    norm = float(np.linalg.norm(axis))
+    angle = math.atan2(norm / 2.0, (np.trace(r) - 1.0) / 2.0)
+    if norm > 1e-9:
+        return angle * axis / norm
+    if angle < 1.0:
         return np.zeros(3)
-    if norm < 1e-9:
-        # A half turn: take the axis from the symmetric part.
-        sym = (r + np.eye(3)) / 2.0
-        col = int(np.argmax(np.diag(sym)))
-        return angle * sym[:, col] / np.linalg.norm(sym[:, col])
-    return angle * axis / norm
+    # A half turn: take the axis from the symmetric part.
+    sym = (r + np.eye(3)) / 2.0
+    col = int(np.argmax(np.diag(sym)))
+    half_turn: np.ndarray = math.pi * sym[:, col] / np.linalg.norm(sym[:, col])
+    return half_turn
 
 
 @dataclass(frozen=True)
@@ -145,7 +146,7 @@ class PandaChain:
     def tool_in_flange(self) -> tuple[np.ndarray, np.ndarray]:
         return np.array([0.0, 0.0, tool_depth_from_flange(self.embodiment)]), rot_z(HAND_YAW)
 
-    def joint_frames(self, q: Sequence[float]) -> list[tuple[np.ndarray, np.ndarray]]:
+    def joint_frames(self, q: Sequence[float] | np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
         """World position and rotation of each joint frame 1..7, then the flange, then the tool."""
         pos = np.array(self.base_pos, dtype=float)
         rot = np.eye(3)
@@ -160,11 +161,11 @@ class PandaChain:
         frames.append((pos + rot @ t_pos, rot @ t_rot))
         return frames
 
-    def fk(self, q: Sequence[float]) -> tuple[np.ndarray, np.ndarray]:
+    def fk(self, q: Sequence[float] | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """World position and rotation of the tool point."""
         return self.joint_frames(q)[-1]
 
-    def jacobian(self, q: Sequence[float]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def jacobian(self, q: Sequence[float] | np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Tool position, rotation and the 6x7 geometric Jacobian (linear rows first)."""
         frames = self.joint_frames(q)
         tool_pos, tool_rot = frames[-1]
@@ -180,8 +181,8 @@ class PandaChain:
         """Deterministic starting points: the current pose, then arm shapes turned toward the target."""
         azimuth = math.atan2(target_pos[1] - self.base_pos[1], target_pos[0] - self.base_pos[0])
         out = [] if current is None else [np.asarray(current, dtype=float)]
-        for q2, q4 in ((-0.785, -2.356), (0.3, -2.0), (0.6, -1.8), (-0.6, -2.9), (0.8, -1.0)):
-            for q7 in (math.pi / 4 - azimuth, math.pi / 4 + azimuth, -3 * math.pi / 4):
+        for q2, q4 in ((-0.785, -2.356), (0.3, -2.0), (0.6, -1.8), (-0.6, -2.9), (1.0, -1.0)):
+            for q7 in (math.pi / 4 - azimuth, math.pi / 4 + azimuth, -3 * math.pi / 4, 5 * math.pi / 4):
                 seed = HOME.copy()
                 seed[0], seed[1], seed[3], seed[6] = azimuth, q2, q4, q7
                 # q6 = q2 - q4 keeps the hand vertical, as in the home pose.
@@ -220,7 +221,7 @@ class PandaChain:
 
     def ik(
         self,
-        target_pos: Sequence[float],
+        target_pos: Sequence[float] | np.ndarray,
         target_rot: np.ndarray,
         *,
         current: np.ndarray | None = None,

@@ -196,7 +196,8 @@ def add_panda(
         link.gravcomp = 1.0
         joint = link.add_joint(name=names.arm_joints[i], type=mujoco.mjtJoint.mjJNT_HINGE)
         joint.axis = [0.0, 0.0, 1.0]
-        joint.range = JOINT_LIMITS[i].tolist()
+        # Joint ranges follow the spec's angle unit; actuator control ranges are always radians.
+        joint.range = (JOINT_LIMITS[i] * (180.0 / math.pi if spec.compiler.degree else 1.0)).tolist()
         joint.limited = mujoco.mjtLimited.mjLIMITED_TRUE
         joint.armature = ARMATURE
         joint.damping = [1.0, 0.0, 0.0]

@@ -69,6 +69,11 @@ class Task(ABC):
         return placed_in(world, obj, self.container_for(obj))
 
     @property
+    def obstacles(self) -> tuple[str, ...]:
+        """Objects in the way at the start (stacked cubes, misplaced pieces, a loaded lid, an open top drawer)."""
+        return ()
+
+    @property
     def closure(self) -> tuple[str, str] | None:
         """(goal name, joint link) that must end closed, for the put_in tasks; None otherwise."""
         return None

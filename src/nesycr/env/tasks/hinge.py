@@ -34,6 +34,10 @@ class HingeTask(Task):
         return self.is_reflected
 
     @property
+    def obstacles(self) -> tuple[str, ...]:
+        return (self.fruit_on_lid,) if self.fruit_on_lid else ()
+
+    @property
     def closure(self) -> tuple[str, str]:
         return ("hinge", self.lid)
 

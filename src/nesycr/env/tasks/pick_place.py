@@ -25,6 +25,10 @@ class PickPlaceTask(Task):
     def container_for(self, obj: str) -> str:
         return self.container
 
+    @property
+    def obstacles(self) -> tuple[str, ...]:
+        return self.stack[1:]
+
     def covering(self, obj: str) -> tuple[str, ...]:
         """Cubes stacked on `obj` at the start, top first: what must be cleared before picking it."""
         if obj not in self.stack:

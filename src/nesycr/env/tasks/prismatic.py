@@ -37,6 +37,10 @@ class PrismaticTask(Task):
         return self.is_reflected
 
     @property
+    def obstacles(self) -> tuple[str, ...]:
+        return (self.top_drawer,) if self.top_starts_open else ()
+
+    @property
     def close_direction(self) -> str:
         return "right" if self.open_direction == "left" else "left"
 

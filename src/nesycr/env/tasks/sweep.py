@@ -28,6 +28,10 @@ class SweepTask(Task):
     def container_for(self, obj: str) -> str:
         return self.left_box if obj.startswith("white") else self.right_box
 
+    @property
+    def obstacles(self) -> tuple[str, ...]:
+        return self.misplaced
+
 
 def _piece(name: str) -> Placed:
     colour, figure = name.split("_")

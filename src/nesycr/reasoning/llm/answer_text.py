@@ -22,12 +22,14 @@ INVISIBLE = dict.fromkeys(map(ord, "\u200b\u200c\u200d\u2060\ufeff\u00ad"), None
 FENCE = re.compile(r"^\s*(```|~~~)")
 ITEM = re.compile(r"^\s*(?:[-*•+‣◦]|\d{1,3}[.)])\s*(?P<body>.*?)\s*$")
 HEADER = re.compile(r"^[\s#>*\-•_]*(?P<word>[A-Za-z][A-Za-z _/-]{0,40}?)[\s*_]*(?::(?P<rest>.*))?$")
+THINKING = re.compile(r"<(think|thinking|reasoning)>.*?</\1>", re.DOTALL | re.IGNORECASE)
+JSON_BLOCK = re.compile(r"^\s*```[ \t]*json[ \t]*\n(?P<body>.*?)^\s*```", re.DOTALL | re.IGNORECASE | re.MULTILINE)
 NONE_WORDS = frozenset({"none", "(none)", "none.", "n/a", "nothing", "empty", "-", "[]"})
 
 
 def clean(text: str) -> str:
-    """NFKC-normalised text with invisible characters and markdown bold removed, newlines unified."""
-    text = unicodedata.normalize("NFKC", text).translate(INVISIBLE)
+    """NFKC-normalised text without invisible characters, markdown bold or a model's <think> block."""
+    text = THINKING.sub("", unicodedata.normalize("NFKC", text).translate(INVISIBLE))
     text = text.replace("\r\n", "\n").replace("\r", "\n").replace("\u2028", "\n")
     return text.replace("**", "").replace("__", "")
 
@@ -37,26 +39,27 @@ def strip_fences(text: str) -> str:
     return "\n".join(line for line in text.split("\n") if not FENCE.match(line))
 
 
+JSON_FENCE = re.compile(r"^\s*```[ \t]*json", re.IGNORECASE | re.MULTILINE)
+
+
 def looks_like_json(text: str) -> bool:
-    return strip_fences(text).lstrip().startswith("{")
+    """The answer is a JSON object, bare or in a ```json fence (prose around it allowed)."""
+    return strip_fences(text).lstrip().startswith("{") or JSON_FENCE.search(text) is not None
 
 
 def json_object(text: str) -> dict[str, Any]:
-    """The JSON object an answer holds, fences and surrounding prose removed."""
-    body = strip_fences(text)
+    """The JSON object an answer holds: a ```json block's, or the outermost {...} of the text."""
+    fenced = JSON_BLOCK.search(text)
+    body = fenced.group("body") if fenced else strip_fences(text)
     start, end = body.find("{"), body.rfind("}")
     if start < 0 or end < start:
         raise AnswerError("the answer holds no JSON object: write one object {...} with the fields asked for")
     try:
         value = json.loads(body[start : end + 1])
     except json.JSONDecodeError as exc:
-        raise AnswerError(
-            f"the answer is not valid JSON: {exc.msg} at line {exc.lineno}, column {exc.colno}"
-        ) from None
+        raise AnswerError(f"the answer is not valid JSON: {exc.msg} at line {exc.lineno}, column {exc.colno}") from None
     if not isinstance(value, dict):
-        raise AnswerError(
-            "the answer's JSON is not an object: write one object {...} with the fields asked for"
-        )
+        raise AnswerError("the answer's JSON is not an object: write one object {...} with the fields asked for")
     return value
 
 
@@ -79,7 +82,8 @@ def sections(text: str, headers: Mapping[str, Sequence[str]]) -> dict[str, list[
 
     A header is a line holding only one of the given header words, decorated or not
     ("Effects:", "### Effects", "- Effects:"), optionally followed after ':' by the first
-    item ("Action: PickRedCube"). A section that appears twice is an error.
+    item ("Action: PickRedCube"). A section that appears twice is an error, except the
+    rationale, whose parts are joined.
     """
     alias = {_canonical(word): name for name, words in headers.items() for word in (name, *words)}
     out: dict[str, list[Line]] = {"preamble": []}
@@ -88,11 +92,9 @@ def sections(text: str, headers: Mapping[str, Sequence[str]]) -> dict[str, list[
         match = HEADER.match(line.text) if len(line.text) < 200 else None
         name = alias.get(_canonical(match.group("word"))) if match else None
         if match is not None and name is not None:
-            if name in out:
-                raise AnswerError(
-                    f"line {line.number}: section {name!r} appears twice; give each section once"
-                )
-            out[name] = []
+            if name in out and name != "rationale":
+                raise AnswerError(f"line {line.number}: section {name!r} appears twice; give each section once")
+            out.setdefault(name, [])
             current = name
             rest = (match.group("rest") or "").strip()
             if rest:
@@ -157,6 +159,5 @@ def _check_gap(gap: str, where: str) -> None:
     rest = gap.strip().strip(",;.").strip()
     if rest and rest.lower() != "and":
         raise AnswerError(
-            f"{where}: unexpected text {rest!r}; write each literal in parentheses, e.g. (GripperOpen), "
-            "one per line"
+            f"{where}: unexpected text {rest!r}; write each literal in parentheses, e.g. (GripperOpen), one per line"
         )

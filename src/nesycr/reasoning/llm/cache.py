@@ -29,9 +29,7 @@ class ResponseCache:
 
     def __init__(self, directory: Path, mode: CacheMode) -> None:
         if mode is CacheMode.OFF:
-            raise ReasonerError(
-                "a ResponseCache is for modes 'read-write' and 'replay'; with 'off' make none"
-            )
+            raise ReasonerError("a ResponseCache is for modes 'read-write' and 'replay'; with 'off' make none")
         self.directory = Path(directory)
         self.mode = mode
         if mode is CacheMode.REPLAY and not self.directory.is_dir():

@@ -58,9 +58,7 @@ class ChatClient:
             except ImportError:
                 from nesycr.errors import ConfigError
 
-                raise ConfigError(
-                    "the VLM reasoner needs the openai package: pip install 'nesycr[llm]'"
-                ) from None
+                raise ConfigError("the VLM reasoner needs the openai package: pip install 'nesycr[llm]'") from None
             s = self.settings
             self._sdk = openai.OpenAI(
                 api_key=s.resolve_api_key(self._environ),

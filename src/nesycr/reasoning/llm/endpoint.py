@@ -47,9 +47,7 @@ class Endpoint:
     def ask(self, stage: str, render: Render, schema: Mapping[str, Any]) -> ChatReply:
         """One answer for the messages `render` builds in the current output mode."""
         for _ in range(len(OutputMode) + 4):
-            request = ChatRequest(
-                stage, self.settings.model, render(self.mode), self.mode, schema, self.params(stage)
-            )
+            request = ChatRequest(stage, self.settings.model, render(self.mode), self.mode, schema, self.params(stage))
             outcome = self.cache.lookup(request) if self.cache is not None else None
             if outcome is None:
                 outcome = self.client.send(request)
@@ -78,6 +76,5 @@ class Endpoint:
             else "the server takes no weaker form"
         )
         raise EndpointError(
-            f"stage {request.stage!r}: the server refused {request.mode.value} output "
-            f"({rejection.message}); {hint}"
+            f"stage {request.stage!r}: the server refused {request.mode.value} output ({rejection.message}); {hint}"
         )

@@ -45,13 +45,12 @@ STATE_HEADERS = {
 }
 GOAL_HEADERS = {"rationale": RATIONALE, "goal": ("goal literals", "goal condition", "proposed goal")}
 WORD = re.compile(r"[A-Za-z][A-Za-z0-9]*")
+NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_\-.]*")
 
 
 def _prepare(answer: str, limit: int) -> str:
     if len(answer) > limit:
-        raise AnswerError(
-            f"the answer is {len(answer)} characters long, over the limit of {limit}; answer briefly"
-        )
+        raise AnswerError(f"the answer is {len(answer)} characters long, over the limit of {limit}; answer briefly")
     text = clean(answer)
     if not text.strip():
         raise AnswerError("the answer is empty; give the sections asked for")
@@ -69,11 +68,11 @@ def _conditions(items: Sequence[Item], vocabulary: Vocabulary, section: str) -> 
         where = f"line {item.line.number} ({section})"
         if item.body.strip().lower().rstrip(".") in {"none", "n/a"}:
             raise AnswerError(f"{where}: 'None' is only allowed as the whole list; remove it or the literals")
-        groups = paren_groups(item.body, where)
-        if not groups:
+        if "(" not in item.body:
             word = item.body.split()[0].strip(",.;:") if item.body.split() else item.body
             example = f"({word})" if word in vocabulary.predicates else "e.g. (GripperOpen)"
             raise AnswerError(f"{where}: {item.body!r} is not a literal; write it in parentheses, {example}")
+        groups = paren_groups(item.body, where)
         out.extend(vocabulary.condition(group, where) for group in groups)
     return out
 
@@ -91,9 +90,7 @@ def _strings(values: Sequence[str], vocabulary: Vocabulary, section: str) -> lis
         where = f"{section}[{item.line.number - 1}]"
         groups = paren_groups(item.body, where)
         if not groups:
-            raise AnswerError(
-                f"{where}: {item.body!r} is not a literal; write it in parentheses, e.g. (GripperOpen)"
-            )
+            raise AnswerError(f"{where}: {item.body!r} is not a literal; write it in parentheses, e.g. (GripperOpen)")
         out.extend(vocabulary.condition(group, where) for group in groups)
     return out
 
@@ -119,8 +116,7 @@ def action_name(raw: str) -> str:
         words = text.replace("_", " ").replace("-", " ").split()
         if not words or len(words) > 12 or not all(WORD.fullmatch(w) for w in words):
             raise AnswerError(
-                f"the action name {raw.strip()[:80]!r} is not a name: "
-                "give one CamelCase word such as PickUpRedCube"
+                f"the action name {raw.strip()[:80]!r} is not a name: give one CamelCase word such as PickUpRedCube"
             ) from None
         return "".join(w[:1].upper() + w[1:] for w in words)
 
@@ -135,9 +131,7 @@ def _first_sentence(text: str) -> str:
 def _operator(name: str, pre: Sequence[Condition], eff: Sequence[Condition], description: str) -> Operator:
     effects = _literals_only(eff, "effects")
     if not effects:
-        raise AnswerError(
-            "the effects are empty; every action changes something: list what it makes true or false"
-        )
+        raise AnswerError("the effects are empty; every action changes something: list what it makes true or false")
     try:
         return Operator(name, tuple(pre), tuple(effects), description=_first_sentence(description))
     except SymbolicError as exc:
@@ -155,9 +149,7 @@ def parse_transition(answer: str, vocabulary: Vocabulary, limit: int = 200_000) 
     found = sections(strip_fences(text), TRANSITION_HEADERS)
     for name in ("preconditions", "effects"):
         if name not in found:
-            raise AnswerError(
-                f"the answer has no '{name.capitalize()}:' section; give Action, Preconditions, Effects"
-            )
+            raise AnswerError(f"the answer has no '{name.capitalize()}:' section; give Action, Preconditions, Effects")
     if "action" in found:
         names = list_items(found["action"]) or tuple(
             Item(line, line.text.strip()) for line in found["action"] if line.text.strip()
@@ -166,12 +158,10 @@ def parse_transition(answer: str, vocabulary: Vocabulary, limit: int = 200_000) 
             raise AnswerError("the 'Action:' section is empty; give one CamelCase action name")
         name = action_name(names[0].body)
     else:
-        before = [
-            line.text.strip() for line in found.get("rationale", found["preamble"]) if line.text.strip()
-        ]
-        if not before:
+        before = [line.text.strip() for line in found.get("rationale", found["preamble"]) if line.text.strip()]
+        if not before or not NAME.fullmatch(before[-1]):
             raise AnswerError("the answer has no 'Action:' section; give the action name under 'Action:'")
-        name = action_name(before[-1])
+        name = before[-1]
     pre = _conditions(list_items(found["preconditions"]), vocabulary, "preconditions")
     eff = _conditions(list_items(found["effects"]), vocabulary, "effects")
     rationale = " ".join(line.text.strip() for line in found.get("rationale", found["preamble"]))
@@ -218,9 +208,7 @@ def parse_goal(answer: str, vocabulary: Vocabulary, limit: int = 200_000) -> tup
             return None
         goal = _literals_only(_strings(data.goal, vocabulary, "goal"), "goal")
         if not goal:
-            raise AnswerError(
-                "keep_default is false but the goal is empty; give the goal or keep the default"
-            )
+            raise AnswerError("keep_default is false but the goal is empty; give the goal or keep the default")
         return tuple(goal)
     found = sections(strip_fences(text), GOAL_HEADERS)
     body = found.get("goal")
@@ -228,9 +216,7 @@ def parse_goal(answer: str, vocabulary: Vocabulary, limit: int = 200_000) -> tup
         raise AnswerError("the answer has no 'Goal:' section; write 'Goal: keep' or list the goal literals")
     items = list_items(body)
     words = " ".join(line.text.strip().lower() for line in body).strip(" .")
-    if words in {"keep", "keep default", "keep the default", "default"} or (
-        not items and words.startswith("keep")
-    ):
+    if words in {"keep", "keep default", "keep the default", "default"} or (not items and words.startswith("keep")):
         return None
     if not items:
         raise AnswerError("the 'Goal:' section is empty; write 'keep' or list each goal literal as '- (...)'")
@@ -243,9 +229,7 @@ def parse_goal(answer: str, vocabulary: Vocabulary, limit: int = 200_000) -> tup
 # ---------------------------------------------------------------- propose_patch
 
 
-def parse_patch(
-    answer: str, vocabulary: Vocabulary, procedure: Sequence[Operator], limit: int = 200_000
-) -> Patch:
+def parse_patch(answer: str, vocabulary: Vocabulary, procedure: Sequence[Operator], limit: int = 200_000) -> Patch:
     """One SEARCH/REPLACE patch whose SEARCH side is consecutive actions of `procedure`."""
     text = _prepare(answer, limit)
     if looks_like_json(text):
@@ -296,9 +280,7 @@ def parse_code(answer: str, limit: int = 200_000) -> str:
     elif len(blocks) == 1:
         code = blocks[0][1]
     elif blocks:
-        raise AnswerError(
-            f"the answer has {len(blocks)} code blocks and none is marked python; give one ```python"
-        )
+        raise AnswerError(f"the answer has {len(blocks)} code blocks and none is marked python; give one ```python")
     else:
         code = text
     code = code.strip("\n")
@@ -309,10 +291,6 @@ def parse_code(answer: str, limit: int = 200_000) -> str:
     except SyntaxError as exc:
         where = f"line {exc.lineno}, column {exc.offset}" if exc.lineno else "somewhere"
         quoted = f": {exc.text.strip()!r}" if exc.text else ""
-        hint = (
-            ""
-            if python or blocks
-            else " (no ```python block was found, so the whole answer was read as code)"
-        )
+        hint = "" if python or blocks else " (no ```python block was found, so the whole answer was read as code)"
         raise AnswerError(f"the program is not valid Python: {exc.msg} at {where}{quoted}{hint}") from None
     return code + "\n"

@@ -58,18 +58,14 @@ def _locate(text: str) -> tuple[int, int, int, list[str]]:
     if counts["replace"] == 0:
         raise AnswerError("the patch has no '>>>>>>> REPLACE' line closing it")
     if counts["divider"] > 1 or counts["replace"] > 1:
-        raise AnswerError(
-            "the patch has more than one '=======' or '>>>>>>> REPLACE' line; give exactly one of each"
-        )
+        raise AnswerError("the patch has more than one '=======' or '>>>>>>> REPLACE' line; give exactly one of each")
     s, d, r = found["search"][0], found["divider"][0], found["replace"][0]
     if not s < d < r:
         raise AnswerError(f"the patch markers are out of order; write\n{FORMAT}")
     return s, d, r, rows
 
 
-def _blocks(
-    rows: Sequence[str], side: str, vocabulary: Vocabulary | None, first_line: int
-) -> tuple[Operator, ...]:
+def _blocks(rows: Sequence[str], side: str, vocabulary: Vocabulary | None, first_line: int) -> tuple[Operator, ...]:
     """The side's operator blocks; the REPLACE side is checked against the vocabulary, the SEARCH
     side is not (it must equal actions of the procedure, which is the stronger check)."""
     kept = [row for row in rows if not FENCE.match(row)]
@@ -113,9 +109,7 @@ def _match(search: Sequence[Operator], procedure: Sequence[Operator]) -> tuple[O
                 f"(its actions: {', '.join(names) or 'none'}); copy actions exactly from the procedure"
             )
         if all(_key(p) != _key(op) for p in same):
-            raise AnswerError(
-                f"the SEARCH side's {op.name!r} differs from the procedure's: {_diff(op, same[0])}"
-            )
+            raise AnswerError(f"the SEARCH side's {op.name!r} differs from the procedure's: {_diff(op, same[0])}")
     raise AnswerError(
         "the SEARCH side's actions are all in the procedure but not consecutive in this order; "
         "copy one consecutive run of actions"
@@ -147,9 +141,7 @@ def _patch(
         )
     for op in replace:
         if any(isinstance(e, Forall) for e in op.effects):
-            raise AnswerError(
-                f"action {op.name}: effects are literals; a forall is only allowed in preconditions"
-            )
+            raise AnswerError(f"action {op.name}: effects are literals; a forall is only allowed in preconditions")
     matched = _match(search, procedure) if search else ()
     if list(matched) == list(replace):
         raise AnswerError("the REPLACE side equals the SEARCH side; the patch changes nothing")

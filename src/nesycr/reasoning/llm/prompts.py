@@ -32,26 +32,21 @@ class PromptTemplate:
             return self.sections[name]
         except KeyError:
             raise ReasonerError(
-                f"prompt file {self.name}.md has no '<!-- {name} -->' section "
-                f"(it has: {', '.join(self.sections)})"
+                f"prompt file {self.name}.md has no '<!-- {name} -->' section (it has: {', '.join(self.sections)})"
             ) from None
 
     def render(self, section: str, values: Mapping[str, str]) -> str:
         text = self.section(section)
         missing = sorted({m.group("name") for m in PLACEHOLDER.finditer(text)} - set(values))
         if missing:
-            raise ReasonerError(
-                f"prompt {self.name}.md, section {section!r}: no value for {', '.join(missing)}"
-            )
+            raise ReasonerError(f"prompt {self.name}.md, section {section!r}: no value for {', '.join(missing)}")
         return PLACEHOLDER.sub(lambda m: values[m.group("name")], text).strip()
 
 
 def parse_template(name: str, text: str) -> PromptTemplate:
     matches = list(SECTION.finditer(text))
     if not matches:
-        raise ReasonerError(
-            f"prompt file {name}.md has no sections: start each with a line like <!-- system -->"
-        )
+        raise ReasonerError(f"prompt file {name}.md has no sections: start each with a line like <!-- system -->")
     sections: dict[str, str] = {}
     for i, match in enumerate(matches):
         end = matches[i + 1].start() if i + 1 < len(matches) else len(text)

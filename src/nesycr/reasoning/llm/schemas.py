@@ -28,16 +28,12 @@ class TransitionAnswer(Answer):
 
 
 class StateAnswer(Answer):
-    atoms: list[str] = Field(
-        description="Every ground atom that holds, one string each, e.g. '(OnTopOf a b)'."
-    )
+    atoms: list[str] = Field(description="Every ground atom that holds, one string each, e.g. '(OnTopOf a b)'.")
 
 
 class GoalAnswer(Answer):
     keep_default: bool = Field(description="true to keep the proposed goal unchanged.")
-    goal: list[str] = Field(
-        description="The goal literals when keep_default is false, one string each; else []."
-    )
+    goal: list[str] = Field(description="The goal literals when keep_default is false, one string each; else [].")
 
 
 class PatchAnswer(Answer):
@@ -78,7 +74,5 @@ def validate(model: type[Answer], data: dict[str, Any]) -> Any:
     try:
         return model.model_validate(data)
     except ValidationError as exc:
-        problems = "; ".join(
-            f"field {'.'.join(map(str, e['loc'])) or '(object)'}: {e['msg']}" for e in exc.errors()
-        )
+        problems = "; ".join(f"field {'.'.join(map(str, e['loc'])) or '(object)'}: {e['msg']}" for e in exc.errors())
         raise AnswerError(f"the JSON answer does not have the fields asked for: {problems}") from None

@@ -77,9 +77,7 @@ def is_target(request: ObservationRequest) -> bool:
     return any(word in purpose for word in TARGET_PURPOSES)
 
 
-def observation_values(
-    request: ObservationRequest, forms: PromptTemplate, show_reference: bool
-) -> dict[str, str]:
+def observation_values(request: ObservationRequest, forms: PromptTemplate, show_reference: bool) -> dict[str, str]:
     observed = ""
     if show_reference and request.reference_state is not None:
         observed = (
@@ -117,9 +115,7 @@ def _history(request: PatchRequest) -> str:
         if attempt.patch is None:
             lines.append(f"{number}. (no usable patch) -> {attempt.verdict}")
             continue
-        lines.append(
-            f"{number}. SEARCH:\n{attempt.patch.search or NONE}\nREPLACE:\n{attempt.patch.replace or NONE}"
-        )
+        lines.append(f"{number}. SEARCH:\n{attempt.patch.search or NONE}\nREPLACE:\n{attempt.patch.replace or NONE}")
         lines.append(f"   -> {attempt.verdict}")
     return "\n".join(lines) + "\n"
 

@@ -47,9 +47,7 @@ class Vocabulary:
         shown = text or str(condition)
         if isinstance(condition, Forall):
             if condition.type_name not in FORALL_TYPES:
-                raise AnswerError(
-                    f"{where}: forall over type {condition.type_name!r} in {shown!r}; use (?x - thing)"
-                )
+                raise AnswerError(f"{where}: forall over type {condition.type_name!r} in {shown!r}; use (?x - thing)")
             bound = {condition.variable}
             literals: tuple[Literal, ...] = condition.body
         else:

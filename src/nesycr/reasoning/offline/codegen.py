@@ -46,6 +46,8 @@ class _Tool:
     """What the program has done to the end effector so far, as the writer tracks it."""
 
     near: str | None = None
+    placed: bool = False
+    """Whether the tool reached `near` by an approach of this program, not by letting something go."""
     held: str | None = None
     at: str | None = None
     """The destination the held object has already been carried to."""
@@ -96,19 +98,25 @@ class _Writer:
     def _operator(self, index: int, op: Operator) -> list[str]:
         self._check_effects(op)
         fam = self.family
-        adds = op.add
         step = _Step()
-        opens = any(a.predicate == fam.free for a in adds)
-        releasing = self._released(op, opens)
-        self._approach_step(index, op, releasing, step)
-        self._grasp_step(index, op, step)
-        moved = self._motion_step(index, op, releasing, step)
-        if releasing is not None or opens or moved == "coarse":
-            self._release_step(op, releasing, step)
-        if not step.lines and self._only_unsurrounds(op):
+        opens = Atom(fam.free) in op.add
+        released = self._released(op, opens)
+        approached = self._approached(op)
+        if released is not None or opens:
+            # Letting go leaves the tool where it is: whatever it surrounds now, it did not move to.
+            step.explained.update(a for a in op.add if a.predicate == fam.near)
+            approached = None
+        elif approached is not None:
+            step.explained.add(Atom(fam.near, (approached,)))
+            step.lines.append(self._approach(index, self._approach_target(index, approached)))
+        grasped = self._grasp_step(index, op, step)
+        mode = self._motion_step(index, op, approached or grasped, released, step)
+        if released is not None or opens or mode == "coarse":
+            self._release_step(op, released, step)
+        if not step.lines and any(a.predicate == fam.near for a in op.delete):
             step.lines.append(f'move_parallel("up", {RETREAT})')
             self.tool.near = None
-        unexplained = sorted(adds - step.explained)
+        unexplained = sorted(op.add - step.explained)
         if unexplained:
             raise ReasonerError(
                 f"operator {op.name}: the code writer cannot compile the effect {unexplained[0]} for the "
@@ -155,32 +163,42 @@ class _Writer:
             return dropped[0]
         return self.tool.held if opens else None
 
-    def _approach_step(self, index: int, op: Operator, releasing: str | None, step: _Step) -> None:
-        fam = self.family
-        targets = [x for x in _args(op.add, fam.near) if x != releasing]
-        step.explained.update(a for a in op.add if a.predicate == fam.near and a.args[0] == releasing)
+    def _approached(self, op: Operator) -> str | None:
+        targets = _args(op.add, self.family.near)
         if len(targets) > 1:
             raise ReasonerError(f"operator {op.name}: it approaches {', '.join(targets)} at once")
-        if targets:
-            step.lines.append(self._approach(index, targets[0]))
-            step.explained.add(Atom(fam.near, (targets[0],)))
+        return targets[0] if targets else None
 
-    def _grasp_step(self, index: int, op: Operator, step: _Step) -> None:
+    def _approach_target(self, index: int, obj: str) -> str:
+        """What the tool goes to: `obj`, unless the very next operator grasps something else.
+
+        The observer names the first object between the open fingers, which near a drawer's
+        handle is the drawer itself; the grasp that follows says what the tool was sent to.
+        """
+        if index + 1 < len(self.procedure):
+            grasped = _args(self.procedure[index + 1].add, self.family.hold)
+            if grasped and grasped[0] != obj:
+                return grasped[0]
+        return obj
+
+    def _grasp_step(self, index: int, op: Operator, step: _Step) -> str | None:
         fam = self.family
         grasped = _args(op.add, fam.hold)
         engages = Atom(fam.engaged) in op.add
         if len(grasped) > 1:
             raise ReasonerError(f"operator {op.name}: it grasps {', '.join(grasped)} at once")
+        if engages:
+            step.explained.add(Atom(fam.engaged))
         if grasped:
             self._grasp(index, grasped[0], step)
             step.explained.add(Atom(fam.hold, (grasped[0],)))
-        elif engages:
-            step.lines.append(ENGAGE_CALL[self.embodiment])
+            return grasped[0]
         if engages:
-            step.explained.add(Atom(fam.engaged))
+            step.lines.append(ENGAGE_CALL[self.embodiment])
+        return None
 
     def _grasp(self, index: int, obj: str, step: _Step) -> None:
-        if self.tool.near != obj:
+        if self.tool.near != obj or not self.tool.placed:
             step.lines.append(self._approach(index, obj))
         if obj in self.handles:
             step.lines.append(f'{GRASP_HANDLE[self.embodiment]}("{obj}")')
@@ -188,89 +206,109 @@ class _Writer:
             step.lines.append(ENGAGE_CALL[self.embodiment])
         self.tool.held, self.tool.near, self.tool.at = obj, None, None
 
-    def _motion_step(self, index: int, op: Operator, releasing: str | None, step: _Step) -> str | None:
+    def _motion_step(
+        self, index: int, op: Operator, reached: str | None, released: str | None, step: _Step
+    ) -> str | None:
+        """The motion that makes the operator's relations true; relations it does not explain are
+        consequences (an approach or a grasp does not move the object, other objects settle)."""
         relations = [a for a in sorted(op.add) if a.predicate in PHYSICAL]
+        step.explained.update(relations)
         changed = sorted({a.args[0] for a in op.add if a.predicate in OPENNESS})
         if changed:
             self._articulate(op, changed, step)
-            step.explained.update(relations)
             return "articulate"
+        if released is not None:
+            if _moves(relations, released):
+                self._carry(index, op, released, step, letting_go=True)
+            return "carry"
+        if reached is not None:
+            if _args(op.add, "OverOf", first=reached):
+                self._carry(index, op, reached, step, letting_go=False)
+                return "carry"
+            return None
+        held, near = self.tool.held, self.tool.near
+        if held is not None:
+            if _moves(relations, held):
+                self._carry(index, op, held, step, letting_go=False)
+                return "carry"
+            return self._lift(op, step)
+        if near is not None:
+            if _moves(relations, near):
+                goal = _goal(op, near, relations, allow_over=False)
+                if not self.tool.placed:
+                    step.lines.append(self._approach(index, near, pushing=True))
+                step.lines.append(self._push_line(near, goal))
+                return "push"
+            return None
         movers = sorted({a.args[0] for a in relations})
         if len(movers) > 1:
             raise ReasonerError(
-                f"operator {op.name}: it moves {', '.join(movers)} at once; the code writer moves one object "
-                "per operator"
+                f"operator {op.name}: it moves {', '.join(movers)} at once with nothing in hand; the code "
+                "writer moves one object per operator"
             )
         if not movers:
-            return self._lift(op, step)
-        obj = movers[0]
-        mode = "carry"
-        if self.tool.held != obj and self.tool.near == obj:
-            self._push(op, obj, relations, step)
-            mode = "push"
-        else:
-            if self.tool.held != obj:
-                self._grasp(index, obj, step)
-                mode = "coarse"
-            self._carry(index, op, obj, releasing or (obj if mode == "coarse" else None), step)
-        step.explained.update(relations)
-        return mode
+            return None
+        self._grasp(index, movers[0], step)
+        self._carry(index, op, movers[0], step, letting_go=True)
+        return "coarse"
 
-    def _release_step(self, op: Operator, releasing: str | None, step: _Step) -> None:
-        obj = releasing or self.tool.held
+    def _release_step(self, op: Operator, released: str | None, step: _Step) -> None:
+        obj = released or self.tool.held
         if obj is not None and obj in self.handles:
             step.lines.append(RELEASE_HANDLE[self.embodiment])
         else:
             step.lines.append(RELEASE_CALL[self.embodiment])
         step.explained.add(Atom(self.family.free))
-        stays = obj is not None and Atom(self.family.near, (obj,)) in op.add
+        around = _args(op.add, self.family.near)
         self.tool.held, self.tool.at = None, None
-        self.tool.near = obj if stays else None
+        self.tool.near = around[0] if around else None
+        self.tool.placed = False
 
     # -- motions -----------------------------------------------------------------------
 
-    def _approach(self, index: int, obj: str) -> str:
-        self.tool.near = obj
+    def _approach(self, index: int, obj: str, *, pushing: bool = False) -> str:
+        self.tool.near, self.tool.placed = obj, True
         if obj in self.handles or self.embodiment is Embodiment.SUCTION:
             depth = "0.0"
-        elif self._pushed_next(index, obj):
+        elif pushing or self._pushed_next(index, obj):
             depth = f'get_obj_size("{obj}")[2] / {SWEEP_DEPTH_DIVISOR}'
         else:
             depth = f'get_obj_size("{obj}")[2] / 2'
         return f'move_gripper_to("{obj}", depth={depth})'
 
     def _pushed_next(self, index: int, obj: str) -> bool:
-        """Whether the next operator that relates `obj` to something pushes or drags it."""
+        """Whether the next operator that moves `obj` pushes or drags it rather than carrying it."""
         grasped = False
-        for op in self.procedure[index:]:
+        for op in self.procedure[index + 1 :]:
             grasped = grasped or Atom(self.family.hold, (obj,)) in op.add
-            if any(a.predicate in PHYSICAL and a.args[0] == obj for a in op.add):
+            if any(a.predicate == self.family.near for a in op.add) and not grasped:
+                return False
+            if _moves(sorted(op.add), obj):
                 return _drags(op, obj) or not grasped
         return False
-
-    def _push(self, op: Operator, obj: str, relations: Sequence[Atom], step: _Step) -> None:
-        step.lines.append(self._push_line(obj, _goal(op, obj, relations, allow_over=False)))
 
     def _push_line(self, obj: str, goal: str) -> str:
         """Straight along the larger horizontal gap, 2 cm past the goal's centre (the reference sweep)."""
         self.used.update(("toward", "distance_along"))
         return f'move_parallel(toward("{obj}", "{goal}"), distance_along("{obj}", "{goal}") + 0.02)'
 
-    def _carry(self, index: int, op: Operator, obj: str, releasing: str | None, step: _Step) -> None:
+    def _carry(self, index: int, op: Operator, obj: str, step: _Step, *, letting_go: bool) -> None:
         relations = [a for a in sorted(op.add) if a.predicate in PHYSICAL and a.args[0] == obj]
-        if releasing is None and _drags(op, obj):
+        if not letting_go and _drags(op, obj):
             goal = _goal(op, obj, relations, allow_over=False)
             step.lines.append(self._push_line(obj, goal))
             self.tool.at = goal
             return
         destination = self._destination(index, obj)
         if destination is None:
-            over = _goal(op, obj, relations, allow_over=True)
-            rested = Atom("OnTopOf", (obj, over))
+            overs = _args(op.add, "OverOf", first=obj)
+            if not overs:
+                return
+            rested = Atom("OnTopOf", (obj, overs[0]))
             if rested in op.delete or rested in op.positive_preconditions:
                 step.lines.append(f'move_parallel("up", {LIFT})')
                 return
-            destination = ("InsideOf", over)
+            destination = ("InsideOf", overs[0])
         kind, goal = destination
         if self.tool.at == goal:
             return
@@ -285,15 +323,20 @@ class _Writer:
         self.tool.at = goal
 
     def _destination(self, index: int, obj: str) -> tuple[str, str] | None:
-        """Where the held object ends up: its first InsideOf/OnTopOf until the tool lets it go."""
+        """Where a held object ends up: its first InsideOf/OnTopOf until it is let go, or the one the
+        operator right after the release shows (an object may settle after the keyframe)."""
         fam = self.family
-        for op in self.procedure[index:]:
+        stop: int | None = None
+        for position in range(index, len(self.procedure)):
+            op = self.procedure[position]
             for predicate in ("InsideOf", "OnTopOf"):
                 goals = _args(op.add, predicate, first=obj)
                 if goals:
                     return predicate, goals[0]
-            if Atom(fam.hold, (obj,)) in op.delete or Atom(fam.free) in op.add:
-                return None
+            if position == stop:
+                break
+            if stop is None and (Atom(fam.hold, (obj,)) in op.delete or Atom(fam.free) in op.add):
+                stop = position + 1
         return None
 
     def _lift(self, op: Operator, step: _Step) -> str | None:
@@ -334,15 +377,16 @@ class _Writer:
         ]
         step.explained.add(Atom("Closed" if closed else "Open", (part,)))
 
-    def _only_unsurrounds(self, op: Operator) -> bool:
-        return bool(op.delete) and not op.add and all(a.predicate == self.family.near for a in op.delete)
-
 
 def _args(atoms: Iterable[Atom], predicate: str, first: str | None = None) -> list[str]:
     """The arguments of `predicate` atoms: the first one, or the second for those whose first is `first`."""
     if first is None:
         return sorted({a.args[0] for a in atoms if a.predicate == predicate and a.args})
     return sorted({a.args[1] for a in atoms if a.predicate == predicate and a.args[0] == first})
+
+
+def _moves(relations: Iterable[Atom], obj: str) -> bool:
+    return any(a.predicate in PHYSICAL and a.args[0] == obj for a in relations)
 
 
 def _drags(op: Operator, obj: str) -> bool:
@@ -385,4 +429,3 @@ def _handles(procedure: Sequence[Operator], family: Family) -> frozenset[str]:
         if _args(op.delete, family.hold) or Atom(family.free) in op.add:
             held = None
     return frozenset(found)
-

@@ -6,6 +6,8 @@ to be possible at all, chosen by rule rather than copied from the whole state:
 * every atom the action deletes held before, and no atom it adds did (effect consistency);
 * the end effector's status and marker atoms (open/closed, active/inactive, which tool);
 * whatever the end effector holds, and what it encloses when that object is involved;
+* an action that brings the tool to an object while it is at no object says so (the
+  motion to a handle leaves no atom of its own, so it is merged into the grasp);
 * nothing rests on an object the action grasps, encloses, moves, opens or closes;
 * putting something into a container needs that container, and any lid or drawer the
   demonstration opened just before or closed just after filling it, not closed.
@@ -18,18 +20,29 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from nesycr.errors import ReasonerError
-from nesycr.reasoning.offline.families import HOLD, NEAR, OPENNESS, PHYSICAL, STATUS
+from nesycr.reasoning.offline.families import GRIPPER, HOLD, NEAR, OPENNESS, PHYSICAL, STATUS, SUCTION
 from nesycr.reasoning.offline.naming import action_name
 from nesycr.reasoning.offline.roles import Roles, closers, state_changes
 from nesycr.symbolic.atoms import Atom, Condition, Forall, Literal, State
 from nesycr.symbolic.operators import Operator
 
 CLEAR_VARIABLE = "?o"
+NEAR_OF = {
+    GRIPPER.near: GRIPPER.near,
+    GRIPPER.hold: GRIPPER.near,
+    SUCTION.near: SUCTION.near,
+    SUCTION.hold: SUCTION.near,
+}
 
 
 def nothing_on(obj: str) -> Forall:
     """(forall (?o - thing) (not (OnTopOf ?o obj))): nothing rests on `obj`."""
     return Forall(CLEAR_VARIABLE, "thing", (Literal(Atom("OnTopOf", (CLEAR_VARIABLE, obj)), False),))
+
+
+def free_of(near: str) -> Forall:
+    """(forall (?o - thing) (not (near ?o))): the tool is at no object (so it can go to any)."""
+    return Forall(CLEAR_VARIABLE, "thing", (Literal(Atom(near, (CLEAR_VARIABLE,)), False),))
 
 
 def literal_key(roles: Roles, literal: Literal) -> tuple[object, ...]:
@@ -63,7 +76,8 @@ def label(
             "drop no-change keyframes before labelling"
         )
     involved = {x for a in added | removed for x in a.args}
-    pre: set[Condition] = {Literal(a) for a in removed} | {Literal(a, False) for a in added}
+    pre: set[Condition] = {Literal(a) for a in removed}
+    pre.update(Literal(a, False) for a in added)
     for atom in before - removed:
         if (
             atom.predicate in STATUS
@@ -71,6 +85,10 @@ def label(
             or (atom.predicate in NEAR and atom.args[0] in involved)
         ):
             pre.add(Literal(atom))
+    if not any(a.predicate in NEAR for a in before):
+        for atom in added:
+            if atom.predicate in NEAR | HOLD:
+                pre.add(free_of(NEAR_OF[atom.predicate]))
     for obj in acted_on(added, removed):
         if not any(a.predicate == "OnTopOf" and a.args[1] == obj for a in before):
             pre.add(nothing_on(obj))

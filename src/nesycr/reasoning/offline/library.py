@@ -84,9 +84,9 @@ def _gripper_entries() -> tuple[LibraryEntry, ...]:
             Schema(
                 "TakeOut",
                 (Parameter(x, "movable"), Parameter(s, "thing"), Parameter(d, "destination")),
-                (_p("GripperHolding", x), _p("InsideOf", x, s), nothing_on(x)),
+                (_p("GripperHolding", x), _p("InsideOf", x, s), _n("Closed", s), nothing_on(x)),
                 (_n("InsideOf", x, s), _p("OverOf", x, d)),
-                "carry the held ?x out of ?s to above ?d",
+                "carry the held ?x out of the open ?s to above ?d",
             )
         ),
         LibraryEntry(

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import importlib
 import time
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 
 from nesycr.errors import ReasonerError
 from nesycr.reasoning.offline.families import Family, family_of, state_family
@@ -126,13 +126,9 @@ class OfflineReasoner:
 
     def roles_for(self, request: PatchRequest) -> Roles:
         procedure = (*request.executed, *((request.failing,) if request.failing else ()), *request.remaining)
-        facts: list[object] = [request.state, *request.states, request.goal]
+        facts: list[Iterable[object]] = [request.state, *request.states, request.goal]
         facts.extend(op.preconditions + op.effects for op in (*request.demonstration, *procedure))
-        return infer_roles(
-            request.objects,
-            facts,
-            operator_changes((*request.demonstration, *procedure)),  # type: ignore[arg-type]
-        )
+        return infer_roles(request.objects, facts, operator_changes((*request.demonstration, *procedure)))
 
     def _repair(self, request: PatchRequest) -> Repair:
         procedure = (*request.executed, *((request.failing,) if request.failing else ()), *request.remaining)

@@ -146,21 +146,22 @@ class SearchContext:
 def insertion_repair(ctx: SearchContext, violated: Sequence[Literal]) -> Repair | None:
     through = min(ctx.failing + 1, len(ctx.procedure))
     for k in ctx.points():
-        found = breadth_first(
-            ctx.states[k],
-            violated,
-            ctx.actions,
-            ctx.max_depth,
-            ctx.typing,
-            lambda s, _p, k=k: ctx.passes(k, s, through),  # type: ignore[misc]
-        )
+
+        def accept(state: State, _path: tuple[Operator, ...], k: int = k) -> bool:
+            return ctx.passes(k, state, through)
+
+        found = breadth_first(ctx.states[k], violated, ctx.actions, ctx.max_depth, ctx.typing, accept)
         if found:
             return _insert(ctx, k, found, f"restores {', '.join(map(str, violated))}")
     return None
 
 
 def subgoal_repair(ctx: SearchContext, violated: Sequence[Literal], levels: int = 3) -> Repair | None:
-    """Restore one precondition of an action that would restore a violated literal, recursively."""
+    """Restore one precondition of an action that would restore a violated literal, recursively.
+
+    A partial repair must leave the end effector as it found it, so that it composes with
+    whatever the next round inserts.
+    """
     for k in ctx.points():
         tried: set[Literal] = set()
         found = _achieve(ctx, k, tuple(violated), levels, tried)
@@ -174,6 +175,7 @@ def _achieve(
     ctx: SearchContext, k: int, goal: tuple[Literal, ...], levels: int, tried: set[Literal]
 ) -> tuple[tuple[Operator, ...], Literal] | None:
     start = ctx.states[k]
+    tool = _effector(start)
     for literal in goal:
         if literal in tried or holds((literal,), start):
             continue
@@ -184,7 +186,7 @@ def _achieve(
             ctx.actions,
             ctx.max_depth,
             ctx.typing,
-            lambda s, _p: ctx.passes(k, s, ctx.failing),
+            lambda s, _p: _effector(s) == tool and ctx.passes(k, s, ctx.failing),
         )
         if path:
             return path, literal
@@ -200,6 +202,10 @@ def _achieve(
             if found:
                 return found
     return None
+
+
+def _effector(state: State) -> frozenset[Atom]:
+    return frozenset(a for a in state if a.predicate in EFFECTOR)
 
 
 def _insert(ctx: SearchContext, k: int, path: tuple[Operator, ...], why: str) -> Repair:

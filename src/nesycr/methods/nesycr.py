@@ -1,0 +1,84 @@
+"""NeSyCR: symbolic world model from the demonstration, counterfactual adaptation to the target."""
+
+from __future__ import annotations
+
+from nesycr.methods.adaptation import AdaptationResult, adapt
+from nesycr.methods.problem import TransferProblem
+from nesycr.methods.specification import TaskSpecification
+from nesycr.methods.world_model import SymbolicWorldModel, build_world_model
+from nesycr.reasoning.protocol import ObservationRequest, Reasoner
+from nesycr.reasoning.registry import make_reasoner
+from nesycr.symbolic.atoms import State
+from nesycr.symbolic.predicates import DEFAULT_PREDICATES, PredicateSet
+
+DEFAULT_BUDGET = 10
+"""Table 5's budget for single-axis low/medium episodes; the bench passes the episode's own."""
+
+
+class NeSyCR:
+    """The method of the paper; `reasoner` defaults to the offline reasoner."""
+
+    name = "nesycr"
+
+    def __init__(
+        self,
+        reasoner: Reasoner | None = None,
+        predicates: PredicateSet = DEFAULT_PREDICATES,
+        max_tries: int = 3,
+        budget: int = DEFAULT_BUDGET,
+    ) -> None:
+        self.reasoner: Reasoner = reasoner if reasoner is not None else make_reasoner("offline")
+        self.predicates = predicates
+        self.max_tries = max_tries
+        self.budget = budget
+
+    def world_model(self, problem: TransferProblem) -> SymbolicWorldModel:
+        return build_world_model(
+            problem.demo_states,
+            problem.demo_objects,
+            problem.instruction,
+            self.reasoner,
+            self.predicates,
+            images=problem.demo_images,
+            max_tries=self.max_tries,
+        )
+
+    def counterfactual_state(self, problem: TransferProblem) -> State:
+        """The target's initial state as the reasoner translates it (the offline one keeps the observer's)."""
+        return self.reasoner.translate_observation(
+            ObservationRequest(
+                purpose="counterfactual initial state",
+                instruction=problem.instruction,
+                objects=problem.target_objects,
+                predicates=self.predicates,
+                images=problem.target_images,
+                reference_state=problem.target_state,
+            )
+        )
+
+    def adapt(self, problem: TransferProblem, world_model: SymbolicWorldModel) -> AdaptationResult:
+        return adapt(
+            world_model,
+            self.counterfactual_state(problem),
+            problem.target_objects,
+            problem.embodiment,
+            self.reasoner,
+            self.budget if problem.budget is None else problem.budget,
+            images=problem.target_images,
+        )
+
+    def specify(self, problem: TransferProblem) -> TaskSpecification:
+        model = self.world_model(problem)
+        result = self.adapt(problem, model)
+        return TaskSpecification(
+            instruction=problem.instruction,
+            objects=problem.target_objects,
+            embodiment=problem.embodiment,
+            procedure=result.procedure,
+            goal=model.goal,
+            trace=result.trace,
+            budget=result.budget,
+            budget_used=result.used,
+            converged=result.converged,
+            method=self.name,
+        )

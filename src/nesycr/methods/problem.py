@@ -1,0 +1,42 @@
+"""What every method is given, and the one call every method answers.
+
+A `TransferProblem` is one demonstration (its symbolic states, objects, instruction and
+optionally its views) and one target (its observed state, objects, end effector and
+optionally its views). Baselines are other ways from the same problem to a
+`TaskSpecification`; code synthesis and execution are shared.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
+
+from nesycr.embodiment import Embodiment
+from nesycr.methods.specification import TaskSpecification
+from nesycr.reasoning.protocol import Image
+from nesycr.symbolic.atoms import State
+
+
+@dataclass(frozen=True)
+class TransferProblem:
+    instruction: str
+    demo_states: tuple[State, ...]
+    demo_objects: tuple[str, ...]
+    target_state: State
+    """The target's observer state at reset; a VLM reasoner may re-derive it from `target_images`."""
+    target_objects: tuple[str, ...]
+    embodiment: Embodiment
+    """The target's end effector."""
+    budget: int | None = None
+    """Exploration budget; None leaves it to the method's default."""
+    demo_images: Sequence[Sequence[Image]] = ()
+    """Per demonstration keyframe, its views."""
+    target_images: tuple[Image, ...] = ()
+
+
+@runtime_checkable
+class Method(Protocol):
+    name: str
+
+    def specify(self, problem: TransferProblem) -> TaskSpecification: ...

@@ -1,0 +1,233 @@
+"""Requests, well-formed answers and a reasoner wired to a local fake server, for the LLM tests."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+from pytest_httpserver import HTTPServer
+
+from nesycr.embodiment import Embodiment
+from nesycr.reasoning.llm.client import ChatClient
+from nesycr.reasoning.llm.endpoint import Endpoint
+from nesycr.reasoning.llm.reasoner import LLMReasoner
+from nesycr.reasoning.llm.settings import LLMSettings
+from nesycr.reasoning.protocol import (
+    CodeRequest,
+    GoalRequest,
+    Image,
+    ObservationRequest,
+    PatchRequest,
+    TransitionRequest,
+)
+from nesycr.symbolic.predicates import DEFAULT_PREDICATES
+from nesycr.symbolic.text import parse_literal, parse_operators, parse_state
+
+OBJECTS = ("floor", "toy_box", "red_cube", "blue_cube")
+PNG = b"\x89PNG\r\n\x1a\n" + bytes(range(64))
+
+BEFORE = parse_state(
+    """- (FingerGripper)
+- (GripperOpen)
+- (GripperSurrounding red_cube)
+- (OnTopOf red_cube floor)
+- (OnTopOf blue_cube floor)
+- (OnTopOf toy_box floor)"""
+)
+AFTER = (BEFORE - parse_state("- (GripperOpen)\n- (GripperSurrounding red_cube)")) | parse_state(
+    "- (GripperClosed)\n- (GripperHolding red_cube)"
+)
+
+PROCEDURE = parse_operators(
+    """ApproachRedCube
+- Preconditions:
+\t(GripperOpen)
+\t(not (OnTopOf blue_cube red_cube))
+- Effects:
+\t(GripperSurrounding red_cube)
+
+GraspRedCube
+- Preconditions:
+\t(GripperSurrounding red_cube)
+\t(GripperOpen)
+- Effects:
+\t(GripperHolding red_cube)
+\t(GripperClosed)
+\t(not (GripperOpen))
+\t(not (GripperSurrounding red_cube))
+
+MoveRedCubeOverToyBox
+- Preconditions:
+\t(GripperHolding red_cube)
+- Effects:
+\t(OverOf red_cube toy_box)
+\t(not (OnTopOf red_cube floor))"""
+)
+STACKED = parse_state(
+    """- (FingerGripper)
+- (GripperOpen)
+- (OnTopOf blue_cube red_cube)
+- (OnTopOf red_cube floor)
+- (OnTopOf toy_box floor)"""
+)
+
+
+def transition_request(**changes: Any) -> TransitionRequest:
+    values: dict[str, Any] = dict(
+        index=2,
+        instruction="Put the cube blocks into the box.",
+        objects=OBJECTS,
+        predicates=DEFAULT_PREDICATES,
+        before=BEFORE,
+        after=AFTER,
+        images=(Image("top view, before", PNG), Image("top view, after", PNG[::-1])),
+    )
+    values.update(changes)
+    return TransitionRequest(**values)
+
+
+def observation_request(**changes: Any) -> ObservationRequest:
+    values: dict[str, Any] = dict(
+        purpose="counterfactual initial state of the target",
+        instruction="Put the cube blocks into the box.",
+        objects=OBJECTS,
+        predicates=DEFAULT_PREDICATES,
+        images=(Image("front view", PNG),),
+        reference_state=STACKED,
+    )
+    values.update(changes)
+    return ObservationRequest(**values)
+
+
+def goal_request() -> GoalRequest:
+    return GoalRequest(
+        instruction="Put the cube blocks into the box.",
+        objects=OBJECTS,
+        predicates=DEFAULT_PREDICATES,
+        states=(BEFORE, AFTER),
+        operators=PROCEDURE,
+        default_goal=(parse_literal("(InsideOf red_cube toy_box)"),),
+    )
+
+
+def patch_request(**changes: Any) -> PatchRequest:
+    values: dict[str, Any] = dict(
+        instruction="Put the cube blocks into the box.",
+        objects=OBJECTS,
+        predicates=DEFAULT_PREDICATES,
+        embodiment=Embodiment.GRIPPER,
+        executed=(),
+        failing=PROCEDURE[0],
+        remaining=PROCEDURE[1:],
+        state=STACKED,
+        violated=(parse_literal("(not (OnTopOf blue_cube red_cube))"),),
+        goal=(parse_literal("(InsideOf red_cube toy_box)"),),
+        unmet_goal=(parse_literal("(InsideOf red_cube toy_box)"),),
+        demonstration=PROCEDURE,
+    )
+    values.update(changes)
+    return PatchRequest(**values)
+
+
+def code_request() -> CodeRequest:
+    return CodeRequest(
+        instruction="Put the cube blocks into the box.",
+        objects=OBJECTS,
+        embodiment=Embodiment.GRIPPER,
+        procedure=PROCEDURE,
+        api_reference="move_gripper_to(obj_name, depth=0.01): move the tool to the object.\n"
+        "close_gripper(): close the fingers.",
+    )
+
+
+GOOD = {
+    "label_transition": """Rationale:
+The fingers closed around the red cube, so the robot grasped it.
+Action:
+- GraspRedCube
+Preconditions:
+- (GripperSurrounding red_cube)
+- (GripperOpen)
+Effects:
+- (GripperHolding red_cube)
+- (GripperClosed)
+- (not (GripperOpen))
+- (not (GripperSurrounding red_cube))
+""",
+    "translate_observation": """Rationale:
+The blue cube sits on the red cube.
+State:
+- (FingerGripper)
+- (GripperOpen)
+- (OnTopOf blue_cube red_cube)
+- (OnTopOf red_cube floor)
+- (OnTopOf toy_box floor)
+""",
+    "propose_goal": "Rationale:\nIt matches.\nGoal:\nkeep\n",
+    "propose_patch": """A missing prerequisite: the blue cube must be moved off the red cube first.
+
+<<<<<<< SEARCH
+ApproachRedCube
+- Preconditions:
+\t(GripperOpen)
+\t(not (OnTopOf blue_cube red_cube))
+- Effects:
+\t(GripperSurrounding red_cube)
+=======
+ClearBlueCubeOffRedCube
+- Preconditions:
+\t(GripperOpen)
+\t(OnTopOf blue_cube red_cube)
+- Effects:
+\t(OnTopOf blue_cube floor)
+\t(not (OnTopOf blue_cube red_cube))
+
+ApproachRedCube
+- Preconditions:
+\t(GripperOpen)
+\t(not (OnTopOf blue_cube red_cube))
+- Effects:
+\t(GripperSurrounding red_cube)
+>>>>>>> REPLACE
+""",
+    "write_code": "```python\nmove_gripper_to('red_cube', depth=0.015)\nclose_gripper()\n```\n",
+}
+
+
+def settings_for(server: HTTPServer, **changes: Any) -> LLMSettings:
+    values: dict[str, Any] = dict(
+        model="fake-vlm",
+        base_url=server.url_for("/v1"),
+        timeout_s=5.0,
+        connect_timeout_s=2.0,
+        max_retries=2,
+        backoff_s=0.5,
+        output_mode="text",
+    )
+    values.update(changes)
+    return LLMSettings(**values)
+
+
+def reasoner_for(settings: LLMSettings, sleeps: list[float] | None = None) -> LLMReasoner:
+    """A reasoner whose backoff waits are recorded instead of slept."""
+    record = sleeps if sleeps is not None else []
+    client = ChatClient(settings, environ={}, sleep=record.append)
+    return LLMReasoner(settings, endpoint=Endpoint(settings, client))
+
+
+@contextmanager
+def running_server() -> Iterator[HTTPServer]:
+    server = HTTPServer(host="127.0.0.1", threaded=True)
+    server.start()
+    try:
+        yield server
+    finally:
+        server.clear()
+        if server.is_running():
+            server.stop()
+
+
+def cache_files(folder: Path) -> list[Path]:
+    return sorted(folder.glob("??/*.json"))

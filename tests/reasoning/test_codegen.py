@@ -1,0 +1,262 @@
+"""The offline code writer: programs for hand-written procedures of each kind, run against a fake API."""
+
+from __future__ import annotations
+
+import ast
+
+import pytest
+from codegen_fixtures import (
+    CABINET,
+    FREE_XY,
+    LID_FLAT,
+    LID_UPRIGHT,
+    TABLETOP,
+    FakeApi,
+    Ops,
+    api_names,
+    articulate,
+    call_names,
+    make_op,
+    pick_place,
+    sweep,
+    unstack,
+)
+
+from nesycr.embodiment import Embodiment
+from nesycr.errors import ReasonerError
+from nesycr.policy.check import check_program
+from nesycr.reasoning.offline.codegen import write_program
+from nesycr.reasoning.protocol import CodeRequest
+from nesycr.symbolic import Operator
+
+G, S = Embodiment.GRIPPER, Embodiment.SUCTION
+BOTH = pytest.mark.parametrize("embodiment", [G, S], ids=["gripper", "suction"])
+TAKE = {G: "close_gripper", S: "activate_vacuum"}
+LET_GO = {G: "open_gripper", S: "deactivate_vacuum"}
+HOLD_HANDLE = {G: "grasp_handle", S: "attach_vacuum_handle"}
+LET_HANDLE_GO = {G: "release_handle", S: "detach_vacuum_handle"}
+
+
+def program(procedure: tuple[Operator, ...], embodiment: Embodiment, objects: tuple[str, ...] = ()) -> str:
+    return write_program(CodeRequest("do the task", objects, embodiment, procedure, api_reference=""))
+
+
+def run(procedure: tuple[Operator, ...], embodiment: Embodiment, boxes: dict) -> list:
+    source = program(procedure, embodiment)
+    checked = check_program(source, api_names(embodiment))
+    assert checked.called_api <= api_names(embodiment)
+    return FakeApi(boxes, embodiment).run(source)
+
+
+@BOTH
+def test_pick_and_place_into_a_box_spreads_the_cubes(embodiment: Embodiment) -> None:
+    calls = run(pick_place(embodiment), embodiment, TABLETOP)
+    cycle = ["move_gripper_to", TAKE[embodiment], "move_to_position", LET_GO[embodiment]]
+    assert call_names(calls) == cycle * 2
+    assert calls[0][1] == ("red_cube",) and calls[4][1] == ("blue_cube",)
+    depth = calls[0][2]["depth"]
+    assert depth == (pytest.approx(0.015) if embodiment is G else 0.0)
+    first, second = calls[2][1][0], calls[6][1][0]
+    box = TABLETOP["toy_box"]
+    for target in (first, second):
+        assert box[0][0] < target[0] < box[1][0] and box[0][1] < target[1] < box[1][1]
+    assert first[:2] != second[:2]
+    hold = 0.015 if embodiment is G else 0.03
+    assert first[2] == pytest.approx(box[1][2] + 0.03 + hold)
+
+
+@BOTH
+def test_unstacking_puts_the_top_cube_on_a_free_table_spot(embodiment: Embodiment) -> None:
+    calls = run(unstack(embodiment), embodiment, TABLETOP)
+    assert call_names(calls) == ["move_gripper_to", TAKE[embodiment], "move_to_position", LET_GO[embodiment]] * 2
+    assert calls[0][1] == ("blue_cube",)
+    place = calls[2][1][0]
+    hold = 0.015 if embodiment is G else 0.03
+    assert place == pytest.approx([*FREE_XY, 0.5 + 0.01 + hold])
+    assert calls[4][1] == ("red_cube",)
+
+
+def test_gripper_sweep_pushes_with_open_fingers_toward_the_tray() -> None:
+    calls = run(sweep(G), G, TABLETOP)
+    assert call_names(calls) == ["move_gripper_to", "move_parallel"]
+    assert calls[0][2]["depth"] == pytest.approx(0.04 / 1.3)
+    direction, offset = calls[1][1]
+    assert direction == "left"
+    assert offset == pytest.approx(0.087 + 0.02)
+
+
+def test_suction_sweep_drags_the_attached_piece() -> None:
+    calls = run(sweep(S), S, TABLETOP)
+    assert call_names(calls) == ["move_gripper_to", "activate_vacuum", "move_parallel", "deactivate_vacuum"]
+    assert calls[2][1] == ("left", pytest.approx(0.107))
+
+
+@BOTH
+def test_opening_a_lid_lifts_its_handle_over_the_hinge(embodiment: Embodiment) -> None:
+    calls = run(articulate(embodiment, "hinge_lid", "hinge_handle", opening=True), embodiment, LID_FLAT)
+    names = ["move_gripper_to", HOLD_HANDLE[embodiment], "move_to_position", LET_HANDLE_GO[embodiment]]
+    assert call_names(calls) == [*names, "move_parallel"]
+    assert calls[0] == ("move_gripper_to", ("hinge_handle",), {"depth": 0.0})
+    assert calls[1][1] == ("hinge_handle",)
+    target = calls[2][1][0]
+    radius = 0.725 - 0.563  # hinge at the body's far top edge, handle centre 0.162 m from it
+    assert target == pytest.approx([0.725, 0.2, 0.583 + radius])
+    assert calls[2][2] == {"lift_clearance": 0.0}
+    assert calls[4][1] == ("up", 0.05)
+
+
+@BOTH
+def test_closing_a_lid_brings_its_handle_onto_the_body_free_edge(embodiment: Embodiment) -> None:
+    calls = run(articulate(embodiment, "hinge_lid", "hinge_handle", opening=False), embodiment, LID_UPRIGHT)
+    assert call_names(calls)[2] == "move_to_position"
+    assert calls[2][1][0] == pytest.approx([0.575, 0.2, 0.58])
+
+
+@BOTH
+@pytest.mark.parametrize("opening", [True, False], ids=["open", "close"])
+def test_a_drawer_slides_along_the_line_to_its_handle(embodiment: Embodiment, opening: bool) -> None:
+    procedure = articulate(embodiment, "bottom_drawer", "bottom_drawer_handle", opening=opening)
+    calls = run(procedure, embodiment, CABINET)
+    names = ["move_gripper_to", HOLD_HANDLE[embodiment], "move_parallel", LET_HANDLE_GO[embodiment], "move_parallel"]
+    assert call_names(calls) == names
+    direction, travel = calls[2][1]
+    assert direction == ("left" if opening else "right")
+    assert travel == pytest.approx(0.85 * 0.145)
+
+
+ALL_KINDS = {
+    "pick_place": (pick_place, TABLETOP),
+    "unstack": (unstack, TABLETOP),
+    "sweep": (sweep, TABLETOP),
+    "lid": (lambda e: articulate(e, "hinge_lid", "hinge_handle", opening=True), LID_FLAT),
+    "drawer": (lambda e: articulate(e, "bottom_drawer", "bottom_drawer_handle", opening=False), CABINET),
+}
+
+
+@BOTH
+@pytest.mark.parametrize("kind", sorted(ALL_KINDS))
+def test_programs_parse_call_only_the_target_api_and_name_each_operator(embodiment: Embodiment, kind: str) -> None:
+    procedure = ALL_KINDS[kind][0](embodiment)
+    source = program(procedure, embodiment)
+    tree = ast.parse(source)
+    assert not any(isinstance(n, ast.Import | ast.ImportFrom) for n in ast.walk(tree))
+    defined = {n.name for n in ast.walk(tree) if isinstance(n, ast.FunctionDef)}
+    called = {n.func.id for n in ast.walk(tree) if isinstance(n, ast.Call) and isinstance(n.func, ast.Name)}
+    other = api_names(embodiment.other) - api_names(embodiment)
+    assert not called & other
+    assert called - defined <= api_names(embodiment) | {"abs", "max", "min", "range"}
+    for index, op in enumerate(procedure, start=1):
+        assert f"# {index}. {op.name}\n" in source
+    assert source == program(procedure, embodiment)
+
+
+RENAME = {
+    "floor": "tabletop",
+    "toy_box": "crate",
+    "red_cube": "thing_a",
+    "blue_cube": "thing_b",
+    "board": "plank",
+    "left_chess_box": "tray_one",
+    "right_chess_box": "tray_two",
+    "white_rook": "piece_q",
+    "hinge_body": "chest",
+    "hinge_lid": "chest_top",
+    "hinge_handle": "knob",
+    "apple": "ball",
+    "drawer_body": "cupboard",
+    "bottom_drawer": "slot_low",
+    "bottom_drawer_handle": "pull_low",
+}
+
+
+def _renamed(op: Operator) -> Operator:
+    def lit(literal):  # type: ignore[no-untyped-def]
+        atom = literal.atom.substitute(RENAME)
+        return type(literal)(atom, literal.positive)
+
+    name = op.name
+    for old in sorted(RENAME, key=len, reverse=True):
+        name = name.replace(old, RENAME[old])
+    return Operator(name, tuple(lit(c) for c in op.preconditions), tuple(lit(e) for e in op.effects))
+
+
+@BOTH
+@pytest.mark.parametrize("kind", sorted(ALL_KINDS))
+def test_renaming_every_object_renames_the_program_and_nothing_else(embodiment: Embodiment, kind: str) -> None:
+    build, boxes = ALL_KINDS[kind]
+    procedure = build(embodiment)
+    renamed = tuple(_renamed(op) for op in procedure)
+    source, other = program(procedure, embodiment), program(renamed, embodiment)
+    expected = source
+    for old in sorted(RENAME, key=len, reverse=True):
+        expected = expected.replace(f'"{old}"', f'"{RENAME[old]}"')
+    for op, new in zip(procedure, renamed, strict=True):
+        expected = expected.replace(f". {op.name}\n", f". {new.name}\n")
+    assert other == expected
+    calls = FakeApi(boxes, embodiment).run(source)
+    renamed_boxes = {RENAME[k]: v for k, v in boxes.items()}
+    renamed_calls = FakeApi(renamed_boxes, embodiment).run(other)
+    assert call_names(renamed_calls) == call_names(calls)
+    assert [c[1] for c in renamed_calls] == [
+        tuple(RENAME.get(a, a) if isinstance(a, str) else a for a in c[1]) for c in calls
+    ]
+
+
+def test_a_coarse_pick_and_place_operator_is_expanded_into_the_whole_cycle() -> None:
+    op = make_op(
+        "PutRedCubeInBox", pre=("GripperOpen",), add=("InsideOf red_cube toy_box",), rm=("OnTopOf red_cube floor",)
+    )
+    calls = run((op,), G, TABLETOP)
+    assert call_names(calls) == ["move_gripper_to", "close_gripper", "move_to_position", "open_gripper"]
+
+
+def test_a_lift_off_the_support_rises_in_place() -> None:
+    o = Ops(G)
+    lift = make_op(
+        "LiftRedCube", pre=("GripperHolding red_cube",), add=("OverOf red_cube floor",), rm=("OnTopOf red_cube floor",)
+    )
+    calls = run((o.approach("red_cube"), o.grasp("red_cube"), lift), G, TABLETOP)
+    assert calls[-1] == ("move_parallel", ("up", 0.1), {})
+
+
+def test_an_empty_procedure_is_a_program_that_does_nothing() -> None:
+    source = program((), S)
+    assert FakeApi(TABLETOP, S).run(source) == []
+    assert "nothing to do" in source
+
+
+def _error(procedure: tuple[Operator, ...], embodiment: Embodiment, objects: tuple[str, ...] = ()) -> str:
+    with pytest.raises(ReasonerError) as caught:
+        program(procedure, embodiment, objects)
+    return str(caught.value)
+
+
+def test_an_effect_of_the_other_end_effector_is_refused_until_the_procedure_is_adapted() -> None:
+    message = _error(pick_place(G), S)
+    assert "Approach_red_cube" in message and "(GripperSurrounding red_cube)" in message
+    assert "adapt" in message
+
+
+def test_opening_without_a_handle_in_hand_is_refused() -> None:
+    message = _error((Ops(G).open_part("bottom_drawer", "bottom_drawer_handle"),), G)
+    assert "Open_bottom_drawer" in message and "(Open bottom_drawer)" in message and "handle" in message
+
+
+def test_a_predicate_the_writer_cannot_move_is_refused_by_name() -> None:
+    message = _error((make_op("Stir", add=("Stirred soup",)),), G)
+    assert "Stir" in message and "(Stirred soup)" in message
+
+
+def test_an_operator_whose_effects_ask_for_no_motion_is_refused() -> None:
+    message = _error((make_op("Forget", rm=("OnTopOf red_cube floor",)),), G)
+    assert "Forget" in message and "(not (OnTopOf red_cube floor))" in message
+
+
+def test_an_object_missing_from_the_request_is_refused() -> None:
+    message = _error(pick_place(G), G, objects=("floor", "toy_box", "red_cube"))
+    assert "'blue_cube'" in message and "Approach_blue_cube" in message
+
+
+def test_moving_two_objects_in_one_operator_is_refused() -> None:
+    op = make_op("Both", add=("InsideOf red_cube toy_box", "InsideOf blue_cube toy_box"))
+    assert "red_cube" in _error((op,), G) and "at once" in _error((op,), G)
