@@ -260,3 +260,75 @@ def test_an_object_missing_from_the_request_is_refused() -> None:
 def test_moving_two_objects_in_one_operator_is_refused() -> None:
     op = make_op("Both", add=("InsideOf red_cube toy_box", "InsideOf blue_cube toy_box"))
     assert "red_cube" in _error((op,), G) and "at once" in _error((op,), G)
+
+
+def test_an_approach_does_not_move_what_it_approaches_even_when_that_settles() -> None:
+    o = Ops(S)
+    settle = make_op(
+        "ApproachRookOnBoard", add=("VacuumAligned white_rook", "OnTopOf white_rook board"), rm=("VacuumInactive",)
+    )
+    drag = o.drag("white_rook", "board", "left_chess_box")
+    procedure = (settle, o.grasp("white_rook"), drag, o.release("white_rook"))
+    calls = run(procedure, S, TABLETOP)
+    assert call_names(calls) == ["move_gripper_to", "activate_vacuum", "move_parallel", "deactivate_vacuum"]
+
+
+def test_an_approach_reported_on_the_drawer_goes_to_the_handle_grasped_next() -> None:
+    o = Ops(G)
+    seen = make_op("ApproachDrawer", pre=("GripperOpen",), add=("GripperSurrounding bottom_drawer",))
+    grasp = make_op(
+        "GraspHandle",
+        add=("GripperHolding bottom_drawer_handle", "GripperClosed"),
+        rm=("GripperOpen", "GripperSurrounding bottom_drawer"),
+    )
+    procedure = (seen, grasp, o.open_part("bottom_drawer", "bottom_drawer_handle"))
+    calls = run(procedure, G, CABINET)
+    assert calls[:2] == [
+        ("move_gripper_to", ("bottom_drawer_handle",), {"depth": 0.0}),
+        ("grasp_handle", ("bottom_drawer_handle",), {}),
+    ]
+
+
+def test_a_handle_grasp_with_no_approach_in_the_procedure_moves_to_the_handle_first() -> None:
+    o = Ops(S)
+    calls = run((o.grasp("hinge_handle"), o.open_part("hinge_lid", "hinge_handle")), S, LID_FLAT)
+    assert call_names(calls) == ["move_gripper_to", "attach_vacuum_handle", "move_to_position"]
+
+
+def test_taking_hold_again_after_letting_go_reapproaches_the_object() -> None:
+    o = Ops(S)
+    procedure = (
+        o.approach("red_cube"),
+        o.grasp("red_cube"),
+        o.carry_onto("red_cube", "board", "floor"),
+        o.release("red_cube", stays=True),
+        o.grasp("red_cube"),
+    )
+    calls = run(procedure, S, TABLETOP)
+    assert call_names(calls)[-2:] == ["move_gripper_to", "activate_vacuum"]
+
+
+def test_a_landing_the_observer_shows_one_operator_late_is_carried_to_directly() -> None:
+    o = Ops(G)
+    carried = (o.approach("red_cube"), o.grasp("red_cube"), o.carry_over("red_cube", "floor", "blue_cube"))
+    release = o.release("red_cube", stays=True)
+    settled = make_op("Settle", add=("OnTopOf red_cube floor",), rm=("GripperSurrounding red_cube",))
+    calls = run((*carried, release, settled), G, TABLETOP)
+    assert call_names(calls) == [
+        "move_gripper_to",
+        "close_gripper",
+        "move_to_position",
+        "open_gripper",
+        "move_parallel",
+    ]
+    assert calls[2][1] == ([*FREE_XY, 0.5 + 0.01 + 0.015],)
+    assert calls[4][1] == ("up", 0.05)
+
+
+def test_a_push_right_after_letting_go_pushes_from_a_fresh_approach() -> None:
+    o = Ops(G)
+    placed = (o.approach("white_rook"), o.grasp("white_rook"), o.carry_onto("white_rook", "board", "floor"))
+    procedure = (*placed, o.release("white_rook", stays=True), o.push("white_rook", "board", "left_chess_box"))
+    calls = run(procedure, G, TABLETOP)
+    assert call_names(calls)[-2:] == ["move_gripper_to", "move_parallel"]
+    assert calls[-2][2]["depth"] == pytest.approx(0.04 / 1.3)

@@ -174,6 +174,7 @@ CORPUS: list[tuple[str, str, str]] = [
     ("write_code", json.dumps({"rationale": "", "code": "def f(:\n  pass"}), "not valid Python"),
     ("write_code", "```python\n\n```", "program is empty"),
     ("write_code", "```bash\nls\n```\n```text\nhi\n```", "none is marked python"),
+    ("write_code", "```python\nimport numpy as np\nclose_gripper()\n```", "imports numpy at line 1"),
 ]
 
 

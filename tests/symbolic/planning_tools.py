@@ -49,9 +49,21 @@ def generator(domain: str) -> Callable[..., str]:
 def plan_with_fast_downward(tools: Tools, domain: Path, problem: Path, workdir: Path) -> str:
     plan = workdir / "plan.txt"
     result = subprocess.run(
-        [sys.executable, str(tools.fast_downward), "--plan-file", str(plan), "--alias", "lama-first",
-         str(domain), str(problem)],
-        cwd=workdir, capture_output=True, text=True, timeout=120, check=False,
+        [
+            sys.executable,
+            str(tools.fast_downward),
+            "--plan-file",
+            str(plan),
+            "--alias",
+            "lama-first",
+            str(domain),
+            str(problem),
+        ],
+        cwd=workdir,
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
     )
     if result.returncode != 0 or not plan.exists():
         raise AssertionError(f"Fast Downward failed on {problem} (rc {result.returncode}):\n{result.stdout[-2000:]}")
@@ -72,7 +84,10 @@ def validate_with_val(tools: Tools, domain: Path, problem: Path, plan: Path) -> 
     """VAL's verdict: executable or the 0-based index of the first failing step, and the goal."""
     result = subprocess.run(
         [str(tools.validate), "-v", str(domain), str(problem), str(plan)],
-        capture_output=True, text=True, timeout=60, check=False,
+        capture_output=True,
+        text=True,
+        timeout=60,
+        check=False,
     )
     out = result.stdout
     if "Plan valid" in out:

@@ -16,9 +16,23 @@ def test_benchmark_runs_and_prints_the_ratio() -> None:
     if importlib.util.find_spec("unified_planning") is None or importlib.util.find_spec("pypddl_datasets") is None:
         pytest.skip("unified-planning or pypddl-datasets is not installed")
     result = subprocess.run(
-        [sys.executable, str(SCRIPT), "--domains", "gripper", "--lengths", "10", "30",
-         "--min-seconds", "0", "--min-repeats", "1"],
-        capture_output=True, text=True, timeout=300, check=False,
+        [
+            sys.executable,
+            str(SCRIPT),
+            "--domains",
+            "gripper",
+            "--lengths",
+            "10",
+            "30",
+            "--min-seconds",
+            "0",
+            "--min-repeats",
+            "1",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
     )
     assert result.returncode == 0, result.stderr
     lines = result.stdout.splitlines()

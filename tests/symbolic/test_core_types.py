@@ -20,10 +20,21 @@ from nesycr.symbolic import (
 )
 
 FIGURE_6 = [
-    ("OverOf", 2), ("OnTopOf", 2), ("InsideOf", 2), ("Open", 1), ("Closed", 1),
-    ("FingerGripper", 0), ("VacuumSuction", 0), ("GripperSurrounding", 1), ("GripperHolding", 1),
-    ("GripperOpen", 0), ("GripperClosed", 0), ("VacuumAligned", 1), ("VacuumAttached", 1),
-    ("VacuumActive", 0), ("VacuumInactive", 0),
+    ("OverOf", 2),
+    ("OnTopOf", 2),
+    ("InsideOf", 2),
+    ("Open", 1),
+    ("Closed", 1),
+    ("FingerGripper", 0),
+    ("VacuumSuction", 0),
+    ("GripperSurrounding", 1),
+    ("GripperHolding", 1),
+    ("GripperOpen", 0),
+    ("GripperClosed", 0),
+    ("VacuumAligned", 1),
+    ("VacuumAttached", 1),
+    ("VacuumActive", 0),
+    ("VacuumInactive", 0),
 ]
 
 
@@ -157,3 +168,14 @@ def test_users_extend_the_set() -> None:
     with pytest.raises(SymbolicError, match="negative arity"):
         Predicate("Bad", -1, "")
     assert PredicateSet([]) != DEFAULT_PREDICATES and hash(DEFAULT_PREDICATES) == hash(PredicateSet(DEFAULT_PREDICATES))
+
+
+def test_cached_hashes_survive_pickling_and_copying() -> None:
+    import copy
+    import pickle
+
+    lit = Literal(Atom("OnTopOf", ("a", "b")), False)
+    for clone in (pickle.loads(pickle.dumps(lit)), copy.deepcopy(lit), copy.copy(lit)):
+        assert clone == lit and hash(clone) == hash(lit) and clone.atom._hash == hash(("OnTopOf", ("a", "b")))
+    assert {Atom("P", ("a",))} == {pickle.loads(pickle.dumps(Atom("P", ("a",))))}
+    assert repr(Atom("P", ("a",))) == "Atom(predicate='P', args=('a',))"

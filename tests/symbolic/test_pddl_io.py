@@ -99,10 +99,14 @@ def test_forall_domain_agrees_with_val(tmp_path: Path) -> None:
     for i, text in enumerate(plans):
         (tmp_path / f"{i}.txt").write_text(text)
         val = validate_with_val(tools, tmp_path / "d.pddl", tmp_path / "p.pddl", tmp_path / f"{i}.txt")
-        ours = rollout(problem.init, ground_plan(domain, problem, parse_plan(text)), problem.goal,
-                       problem.typing(domain))
+        ours = rollout(
+            problem.init, ground_plan(domain, problem, parse_plan(text)), problem.goal, problem.typing(domain)
+        )
         assert (ours.valid, ours.failed_index, ours.goal_satisfied) == (
-            val.executable, val.failed_index, val.goal_satisfied), text
+            val.executable,
+            val.failed_index,
+            val.goal_satisfied,
+        ), text
 
 
 def test_domain_and_problem_round_trip_through_the_library() -> None:
@@ -130,8 +134,10 @@ def test_every_supported_ipc_domain_round_trips_and_the_rest_is_refused_clearly(
 def test_generated_problems_round_trip() -> None:
     from planning_tools import generator
 
-    for name, kwargs in [("gripper", {"num_balls": 3}), ("childsnack", {"num_children": 2, "num_trays": 1,
-                                                                        "gluten_factor": 0.5, "seed": 3})]:
+    for name, kwargs in [
+        ("gripper", {"num_balls": 3}),
+        ("childsnack", {"num_children": 2, "num_trays": 1, "gluten_factor": 0.5, "seed": 3}),
+    ]:
         problem = read_problem(generator(name)(**kwargs))
         assert read_problem(write_problem(problem)) == problem
 
@@ -161,8 +167,12 @@ def test_parse_plan_and_its_errors() -> None:
         PlanStep("move", ("a", "b")),
         PlanStep("noop", ()),
     )
-    for text, line, column in [("(move a b)\nmove a b\n", 2, 1), ("  (move (a) b)", 1, 3), ("()", 1, 1),
-                               ("(move 1a)", 1, 1)]:
+    for text, line, column in [
+        ("(move a b)\nmove a b\n", 2, 1),
+        ("  (move (a) b)", 1, 3),
+        ("()", 1, 1),
+        ("(move 1a)", 1, 1),
+    ]:
         with pytest.raises(ParseError) as info:
             parse_plan(text, source="plan.txt")
         assert (info.value.line, info.value.column, info.value.source) == (line, column, "plan.txt")
@@ -185,19 +195,43 @@ def test_ground_plan_refuses_unknown_actions_objects_arity_and_types() -> None:
 @pytest.mark.parametrize(
     ("text", "line", "column", "message"),
     [
-        ("(define (domain x)\n  (:predicates (p)))\n  (:action a :parameters () :effect (p)))", 3, 3,
-         "syntax error"),
+        ("(define (domain x)\n  (:predicates (p)))\n  (:action a :parameters () :effect (p)))", 3, 3, "syntax error"),
         ("(define (domain x) (:requirements :strips) (:predicates (p))", 1, 1, "ends early"),
-        ("(define (domain x) (:requirements :strips :equality) (:predicates (p ?x))\n"
-         "(:action a :parameters (?x ?y) :precondition (= ?x ?y) :effect (p ?x)))", 2, 46, "equality (=)"),
-        ("(define (domain x) (:requirements :strips :disjunctive-preconditions) (:predicates (p) (q))\n"
-         "(:action a :parameters () :precondition (or (p) (q)) :effect (p)))", 2, 41, "disjunction (or)"),
-        ("(define (domain x) (:requirements :strips :conditional-effects) (:predicates (p) (q))\n"
-         "(:action a :parameters () :precondition (p) :effect (when (p) (q))))", 2, 53, "conditional effect"),
-        ("(define (domain x) (:requirements :strips) (:predicates (p))\n (:action a :parameters ()\n"
-         " :precondition (q) :effect (p)))", 3, 17, "unknown predicate 'q'"),
-        ("(define (domain x) (:requirements :strips) (:predicates (p))\n (:action a :parameters ()\n"
-         " :precondition (p a) :effect (p)))", 3, 19, "Constant 'a' not defined"),
+        (
+            "(define (domain x) (:requirements :strips :equality) (:predicates (p ?x))\n"
+            "(:action a :parameters (?x ?y) :precondition (= ?x ?y) :effect (p ?x)))",
+            2,
+            46,
+            "equality (=)",
+        ),
+        (
+            "(define (domain x) (:requirements :strips :disjunctive-preconditions) (:predicates (p) (q))\n"
+            "(:action a :parameters () :precondition (or (p) (q)) :effect (p)))",
+            2,
+            41,
+            "disjunction (or)",
+        ),
+        (
+            "(define (domain x) (:requirements :strips :conditional-effects) (:predicates (p) (q))\n"
+            "(:action a :parameters () :precondition (p) :effect (when (p) (q))))",
+            2,
+            53,
+            "conditional effect",
+        ),
+        (
+            "(define (domain x) (:requirements :strips) (:predicates (p))\n (:action a :parameters ()\n"
+            " :precondition (q) :effect (p)))",
+            3,
+            17,
+            "unknown predicate 'q'",
+        ),
+        (
+            "(define (domain x) (:requirements :strips) (:predicates (p))\n (:action a :parameters ()\n"
+            " :precondition (p a) :effect (p)))",
+            3,
+            19,
+            "Constant 'a' not defined",
+        ),
     ],
 )
 def test_bad_pddl_names_line_and_column(text: str, line: int, column: int, message: str) -> None:
@@ -213,8 +247,10 @@ def test_bad_problems_and_sources(tmp_path: Path) -> None:
     with pytest.raises(ParseError, match="cannot read PDDL file"):
         read_domain(tmp_path / "missing.pddl")
     with pytest.raises(ParseError, match=r"unsupported PDDL construct: numeric fluent or action cost \(:metric\)"):
-        read_problem("(define (problem p) (:domain d) (:objects a) (:init (p a) (= (total-cost) 0))\n"
-                     " (:goal (p a)) (:metric minimize (total-cost)))")
+        read_problem(
+            "(define (problem p) (:domain d) (:objects a) (:init (p a) (= (total-cost) 0))\n"
+            " (:goal (p a)) (:metric minimize (total-cost)))"
+        )
     path = tmp_path / "p.pddl"
     path.write_text(TIDY_PROBLEM)
     assert read_problem(path).name == "two"
@@ -225,8 +261,13 @@ def test_written_domain_is_accepted_by_val(tmp_path: Path) -> None:
     parser = tools.validate.parent / "Parser"
     (tmp_path / "d.pddl").write_text(write_domain(read_domain(TIDY)))
     (tmp_path / "p.pddl").write_text(write_problem(read_problem(TIDY_PROBLEM)))
-    result = subprocess.run([str(parser), str(tmp_path / "d.pddl"), str(tmp_path / "p.pddl")],
-                            capture_output=True, text=True, timeout=60, check=False)
+    result = subprocess.run(
+        [str(parser), str(tmp_path / "d.pddl"), str(tmp_path / "p.pddl")],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        check=False,
+    )
     assert "Errors: 0" in result.stdout, result.stdout
 
 
@@ -253,7 +294,9 @@ def test_exported_ground_operators_read_back_equal(op: Operator) -> None:
     )
     [schema] = read_domain(domain_text).schemas
     # PDDL conjunctions are sets: a repeated literal comes back once.
-    pre = [Forall(c.variable, c.type_name, tuple(dict.fromkeys(c.body))) if isinstance(c, Forall) else c
-           for c in op.preconditions]
+    pre = [
+        Forall(c.variable, c.type_name, tuple(dict.fromkeys(c.body))) if isinstance(c, Forall) else c
+        for c in op.preconditions
+    ]
     unique = Operator(op.name, tuple(dict.fromkeys(pre)), tuple(dict.fromkeys(op.effects)))
     assert schema.ground([], name=op.name) == unique

@@ -50,9 +50,7 @@ CANONICAL = (
 def test_canonical_text_round_trips_exactly() -> None:
     ops = parse_operators(CANONICAL, predicates=DEFAULT_PREDICATES)
     assert [op.name for op in ops] == ["ApproachRedCube", "GraspRedCube", "Reset"]
-    assert ops[0].preconditions[1] == Forall(
-        "?x", "thing", (Literal(Atom("OnTopOf", ("?x", "red_cube")), False),)
-    )
+    assert ops[0].preconditions[1] == Forall("?x", "thing", (Literal(Atom("OnTopOf", ("?x", "red_cube")), False),))
     assert ops[2].preconditions == ()
     assert format_operators(ops) == CANONICAL
 
@@ -73,7 +71,7 @@ def test_lenient_input_reads_the_same_operators() -> None:
         "- effects\n"
         "\t(GripperHolding red_cube)\n"
         "\t(not (GripperSurrounding red_cube))\n\n\n"
-        "Reset\n- Preconditions:\n - None\n- Effects:\n\t(GripperOpen)\n"
+        "Reset\n- Preconditions:\n - none\n- Effects:\n\t(GripperOpen)\n"
     )
     assert format_operators(parse_operators(loose)) == CANONICAL
 
@@ -161,9 +159,7 @@ def test_state_text_is_a_sorted_dash_list() -> None:
         ("A\n", 1, 1, "no '- Preconditions:' section"),
     ],
 )
-def test_bad_blocks_name_line_column_and_quote_the_line(
-    text: str, line: int, column: int, message: str
-) -> None:
+def test_bad_blocks_name_line_column_and_quote_the_line(text: str, line: int, column: int, message: str) -> None:
     with pytest.raises(ParseError, match=re.escape(message)) as info:
         parse_operators(text, source="patch.txt")
     err = info.value

@@ -49,8 +49,15 @@ CASES: dict[str, list[dict[str, Any]]] = {
         {"num_products": 1, "num_markets": 2, "num_trucks": 1, "num_depots": 1, "max_level": 2, "seed": 2},
     ],
     "depots": [
-        {"num_depots": 1, "num_distributors": 1, "num_trucks": 1, "num_pallets": 2, "num_hoists": 2, "num_crates": 2,
-         "seed": 1},
+        {
+            "num_depots": 1,
+            "num_distributors": 1,
+            "num_trucks": 1,
+            "num_pallets": 2,
+            "num_hoists": 2,
+            "num_crates": 2,
+            "seed": 1,
+        },
     ],
     "zenotravel": [{"num_cities": 3, "num_planes": 1, "num_people": 2, "seed": 1}],
     "driverlog": [{"num_locations": 3, "num_drivers": 1, "num_packages": 2, "num_trucks": 1, "seed": 1}],

@@ -13,6 +13,7 @@ from pathlib import Path
 
 from nesycr.bench.categories import split_config_name
 from nesycr.bench.jobs import EpisodeJob
+from nesycr.bench.renaming import alias_map, rename_names, rename_state, renamed_api
 from nesycr.bench.results import EpisodeResult, ErrorRecord, StageUsageRecord, SubtaskResult, dump_json
 from nesycr.bench.timing import Stopwatch, TimedReasoner
 from nesycr.env.api import PrimitiveAPI
@@ -102,6 +103,7 @@ def execute_episode(job: EpisodeJob, *, limits: Limits | None = None, render: bo
     axis, density = split_config_name(job.config_name)
     with_images = job.reasoner in IMAGE_REASONERS
     reasoner = None
+    names: dict[str, str] = {}
 
     def fail(stage: str, exc: BaseException) -> None:
         run.errors.append(ErrorRecord(stage=stage, kind=type(exc).__name__, message=str(exc)))
@@ -139,12 +141,13 @@ def execute_episode(job: EpisodeJob, *, limits: Limits | None = None, render: bo
             reasoner = TimedReasoner(make_reasoner(job.reasoner, **job.reasoner_options), clock)
             method = make_method(job.method, reasoner=reasoner)
             demo = run.demonstration
+            names = alias_map((*demo.objects, *run.target_objects)) if job.rename_objects else {}
             problem = TransferProblem(
                 instruction=demo.instruction,
-                demo_states=demo.states,
-                demo_objects=demo.objects,
-                target_state=run.target_state,
-                target_objects=run.target_objects,
+                demo_states=tuple(rename_state(s, names) for s in demo.states),
+                demo_objects=rename_names(demo.objects, names),
+                target_state=rename_state(run.target_state, names),
+                target_objects=rename_names(run.target_objects, names),
                 embodiment=target.embodiment,
                 budget=exploration_budget(axis, density),
                 demo_images=tuple(
@@ -170,7 +173,10 @@ def execute_episode(job: EpisodeJob, *, limits: Limits | None = None, render: bo
 
     if run.program is not None:
         with clock.measure("simulation"):
-            run.outcome = run_policy(run.program.source, api.functions(target.embodiment), limits)
+            functions = api.functions(target.embodiment)
+            if job.rename_objects:
+                functions = renamed_api(functions, names)
+            run.outcome = run_policy(run.program.source, functions, limits)
         if not run.outcome.ok:
             run.errors.append(
                 ErrorRecord(stage="policy", kind=str(run.outcome.status), message=run.outcome.message)

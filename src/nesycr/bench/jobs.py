@@ -23,6 +23,8 @@ class EpisodeJob(BaseModel):
     reasoner_options: dict[str, Any] = Field(default_factory=dict)
     demo_dir: str | None = None
     """Where source demonstrations are cached; recorded on first use."""
+    rename_objects: bool = False
+    """Show the method only aliases of the object names (see `nesycr.bench.renaming`)."""
     artifacts_dir: str | None = None
     """Where the episode writes its specification, program and images; None writes nothing."""
 

@@ -32,6 +32,8 @@ FLOOR_PAD = 0.02
 CLOSE_TIME = 0.3
 OPEN_TIME = 0.3
 VACUUM_TIME = 0.3
+CLEARANCE_SHARES = (1.0, 0.75, 0.5, 0.25)
+"""Above a target near the edge of the reach the full lift clearance may be out of reach: try less."""
 _COUNTERPART = {
     "open_gripper": "deactivate_vacuum",
     "close_gripper": "activate_vacuum",
@@ -344,11 +346,20 @@ class PrimitiveAPI:
         first_error: MotionError | None = None
         for yaw in yaws:
             rotation = tool_rotation(pointing_to, yaw)
+            try:
+                self.world.chain.ik(target, rotation, current=self.world.arm_target)
+            except MotionError as error:
+                first_error = first_error or error
+                continue
             poses = []
             if clearance > 0.0 and self._moved:
-                poses.append((start_pos - old_dir * clearance, start_rot))
+                rise = self._reachable_clearance(start_pos, old_dir, start_rot, clearance)
+                if rise > 0.0:
+                    poses.append((start_pos - old_dir * rise, start_rot))
             if clearance > 0.0:
-                poses.append((target - new_dir * clearance, rotation))
+                drop = self._reachable_clearance(target, new_dir, rotation, clearance)
+                if drop > 0.0:
+                    poses.append((target - new_dir * drop, rotation))
             poses.append((target, rotation))
             try:
                 segments = plan_path(self.world, poses, self.timing)
@@ -361,6 +372,18 @@ class PrimitiveAPI:
             return
         assert first_error is not None
         raise first_error
+
+    def _reachable_clearance(
+        self, point: np.ndarray, direction: np.ndarray, rotation: np.ndarray, wanted: float
+    ) -> float:
+        """The largest share of the lift clearance the arm reaches above `point` (high targets get less)."""
+        for share in CLEARANCE_SHARES:
+            try:
+                self.world.chain.ik(point - direction * wanted * share, rotation, current=self.world.arm_target)
+            except MotionError:
+                continue
+            return wanted * share
+        return 0.0
 
     def _close(self) -> None:
         self.world.set_gripper_closed(True)

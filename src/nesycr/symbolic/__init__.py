@@ -15,6 +15,17 @@ from nesycr.symbolic.execution import (
 )
 from nesycr.symbolic.operators import Operator, Parameter, Schema
 from nesycr.symbolic.predicates import DEFAULT_PREDICATES, Predicate, PredicateSet
+from nesycr.symbolic.text import (
+    format_condition,
+    format_operator,
+    format_operators,
+    format_state,
+    parse_atom,
+    parse_condition,
+    parse_literal,
+    parse_operators,
+    parse_state,
+)
 
 __all__ = [
     "DEFAULT_PREDICATES",
@@ -33,8 +44,17 @@ __all__ = [
     "Verification",
     "apply_effects",
     "execute",
+    "format_condition",
+    "format_operator",
+    "format_operators",
+    "format_state",
     "is_variable",
     "objects_of",
+    "parse_atom",
+    "parse_condition",
+    "parse_literal",
+    "parse_operators",
+    "parse_state",
     "rollout",
     "state_difference",
     "state_of",

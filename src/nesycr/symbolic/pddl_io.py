@@ -337,10 +337,7 @@ def _domain(lib: Any, ctx: _Context) -> Domain:
     types = tuple((str(t), str(p) if p is not None else ROOT_TYPE) for t, p in sorted(lib.types.items()))
     constants = tuple(sorted((str(c.name), _type_of(c, ctx)) for c in lib.constants))
     signatures = tuple(
-        sorted(
-            (str(p.name), tuple(Parameter(_term(t), _type_of(t, ctx)) for t in p.terms))
-            for p in lib.predicates
-        )
+        sorted((str(p.name), tuple(Parameter(_term(t), _type_of(t, ctx)) for t in p.terms)) for p in lib.predicates)
     )
     predicates = PredicateSet(
         Predicate(name, len(params), f"PDDL predicate ({' '.join([name, *map(str, params)])})", PDDL_CATEGORY)
@@ -350,9 +347,7 @@ def _domain(lib: Any, ctx: _Context) -> Domain:
     for action in sorted(lib.actions, key=lambda a: str(a.name)):
         params = tuple(Parameter(_term(v), _type_of(v, ctx)) for v in action.parameters)
         schemas.append(
-            Schema(
-                str(action.name), params, _conditions(action.precondition, ctx), _effects(action.effect, ctx)
-            )
+            Schema(str(action.name), params, _conditions(action.precondition, ctx), _effects(action.effect, ctx))
         )
     for schema in schemas:
         for c in (*schema.preconditions, *schema.effects):
@@ -460,15 +455,15 @@ def _lib_and(parts: Sequence[Any]) -> Any:
     return And(*parts)
 
 
-def _lib_action(
-    name: str, params: Sequence[Parameter], pre: Iterable[Condition], eff: Iterable[Literal]
-) -> Any:
+def _lib_action(name: str, params: Sequence[Parameter], pre: Iterable[Condition], eff: Iterable[Literal]) -> Any:
     from pddl.action import Action
 
     types = {p.name: p.type_name for p in params}
     variables = [_lib_term(p.name, types) for p in params]
     pre_parts = [_lib_condition(c, types) for c in pre]
-    return Action(_pddl_name(name, "action name"), variables, _lib_and(pre_parts), _lib_and([_lib_literal(e, types) for e in eff]))
+    return Action(
+        _pddl_name(name, "action name"), variables, _lib_and(pre_parts), _lib_and([_lib_literal(e, types) for e in eff])
+    )
 
 
 def _requirements(values: Iterable[str]) -> list[Any]:
@@ -524,7 +519,10 @@ def write_problem(problem: Problem) -> str:
 
 
 def operator_to_pddl_action(operator: Operator) -> str:
-    """A ground operator as a PDDL `:action` with no parameters (objects appear as constants)."""
+    """A ground operator as a PDDL `:action` with no parameters (objects appear as constants).
+
+    PDDL conjunctions are sets, so a literal listed twice is written once.
+    """
     return str(_lib_action(operator.name, (), operator.preconditions, operator.effects))
 
 
@@ -550,9 +548,7 @@ def parse_plan(text: str, source: str = "<plan>") -> tuple[PlanStep, ...]:
             )
         try:
             steps.append(
-                PlanStep(
-                    check_name(words[0], "action name"), tuple(check_name(w, "object") for w in words[1:])
-                )
+                PlanStep(check_name(words[0], "action name"), tuple(check_name(w, "object") for w in words[1:]))
             )
         except SymbolicError as exc:
             raise ParseError(str(exc), text=raw, line=number, column=column, source=source) from exc
@@ -566,9 +562,7 @@ def ground_plan(domain: Domain, problem: Problem, plan: Iterable[PlanStep]) -> t
     for index, step in enumerate(plan):
         schema = domain.schema(step.name)
         if len(step.args) != len(schema.parameters):
-            raise SymbolicError(
-                f"plan step {index} {step}: {schema.name} takes {len(schema.parameters)} argument(s)"
-            )
+            raise SymbolicError(f"plan step {index} {step}: {schema.name} takes {len(schema.parameters)} argument(s)")
         values = []
         for arg, param in zip(step.args, schema.parameters, strict=True):
             if arg.lower() not in types:

@@ -19,7 +19,7 @@ column and quoting it. Unlike the reference, no block is ever dropped silently.
 from __future__ import annotations
 
 from collections.abc import Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from nesycr.errors import ParseError, SymbolicError
 from nesycr.symbolic.atoms import Atom, Condition, Forall, Literal, State, check_name, is_variable
@@ -118,9 +118,7 @@ def _atom(node: _Node, where: _Where, predicates: PredicateSet | None) -> Atom:
     args: list[str] = []
     for item in node.items[1:]:
         if isinstance(item, _Group):
-            raise where.error(
-                f"argument of {name} is a nested expression; arguments are object names", item.column
-            )
+            raise where.error(f"argument of {name} is a nested expression; arguments are object names", item.column)
         args.append(item.text)
     try:
         atom = Atom(name, tuple(args))
@@ -170,9 +168,7 @@ def _condition(node: _Node, where: _Where, predicates: PredicateSet | None) -> C
         if head == "and":
             raise where.error("write each literal of an (and ...) on its own line", node.column)
         if head is not None and head.lower() in UNSUPPORTED:
-            raise where.error(
-                f"'{head}' is not supported: use literals, (not ...) and (forall ...)", node.column
-            )
+            raise where.error(f"'{head}' is not supported: use literals, (not ...) and (forall ...)", node.column)
     return _literal(node, where, predicates)
 
 
@@ -182,9 +178,7 @@ def parse_literal(text: str, *, predicates: PredicateSet | None = None, source: 
     return _literal(_read_one(text, where), where, predicates)
 
 
-def parse_condition(
-    text: str, *, predicates: PredicateSet | None = None, source: str = "<text>"
-) -> Condition:
+def parse_condition(text: str, *, predicates: PredicateSet | None = None, source: str = "<text>") -> Condition:
     """A literal or `(forall (?x - type) literal-or-(and literal ...))`."""
     where = _Where(text, 1, source)
     return _condition(_read_one(text, where), where, predicates)
@@ -264,28 +258,83 @@ def _header(body: str) -> str | None:
 
 @dataclass
 class _Block:
+    """One block being read; `section` is where the next line goes: 'name', 'pre' or 'eff'."""
+
     name: str
     where: _Where
-    pre: list[Condition]
-    eff: list[Literal]
+    pre: list[Condition] = field(default_factory=list)
+    eff: list[Literal] = field(default_factory=list)
     section: str = "name"
     saw_none: bool = False
 
+    def finish(self) -> Operator:
+        if self.section == "name":
+            raise self.where.error(f"action {self.name!r} has no '{PRECONDITIONS_HEADER}' section", 1)
+        if self.section == "pre":
+            raise self.where.error(
+                f"action {self.name!r} has no '{EFFECTS_HEADER}' section; every action changes something", 1
+            )
+        if not self.eff:
+            raise self.where.error(f"action {self.name!r} has no effects; every action needs at least one", 1)
+        try:
+            return Operator(self.name, tuple(self.pre), tuple(self.eff))
+        except SymbolicError as exc:
+            raise self.where.error(f"action {self.name!r}: {exc}", 1) from exc
 
-def _finish(block: _Block) -> Operator:
-    name = block.name
+
+def _add_literal(block: _Block | None, raw: str, where: _Where, start: int, predicates: PredicateSet | None) -> None:
+    if block is None:
+        raise where.error("a literal outside any action: start the block with an action name line", start + 1)
     if block.section == "name":
-        raise block.where.error(f"action {name!r} has no '{PRECONDITIONS_HEADER}' section", 1)
+        raise where.error(f"expected '{PRECONDITIONS_HEADER}' after action {block.name!r}", start + 1)
+    node = _read_one(raw, where, start)
     if block.section == "pre":
-        raise block.where.error(
-            f"action {name!r} has no '{EFFECTS_HEADER}' section; every action changes something", 1
+        if block.saw_none:
+            raise where.error("'None' means no preconditions: remove it or the literals", start + 1)
+        block.pre.append(_condition(node, where, predicates))
+        return
+    if isinstance(node, _Group) and _head(node) == "forall":
+        raise where.error("effects are literals; a forall is only allowed in preconditions", start + 1)
+    block.eff.append(_literal(node, where, predicates))
+
+
+def _enter_section(block: _Block | None, header: str, raw: str, where: _Where) -> None:
+    lead = len(raw) - len(raw.lstrip()) + 1
+    if block is None:
+        raise where.error(f"{raw.strip()!r} before any action name line", lead)
+    expected = {"name": "pre", "pre": "eff"}.get(block.section)
+    if header != expected:
+        wanted = {"pre": PRECONDITIONS_HEADER, "eff": EFFECTS_HEADER}
+        hint = f"expected {wanted[expected]!r}" if expected else "a block has one of each section"
+        raise where.error(f"unexpected {raw.strip()!r} in action {block.name!r}: {hint}", lead)
+    block.section = header
+
+
+def _mark_none(block: _Block | None, where: _Where, start: int) -> None:
+    if block is None or block.section != "pre":
+        raise where.error("'None' is only allowed as the whole precondition list", start + 1)
+    if block.pre:
+        raise where.error("'None' means no preconditions, but literals were listed before it", start + 1)
+    block.saw_none = True
+
+
+def _start_block(block: _Block | None, body: str, where: _Where, start: int) -> _Block:
+    """A name line: it ends the block before it, which must be complete."""
+    if block is not None and block.section == "name":
+        raise where.error(f"expected '{PRECONDITIONS_HEADER}' after action {block.name!r}, found {body!r}", start + 1)
+    if block is not None and block.section == "pre":
+        raise where.error(
+            f"expected a literal or '{EFFECTS_HEADER}' in action {block.name!r}, found {body!r}; "
+            "literals are parenthesised, e.g. (GripperOpen)",
+            start + 1,
         )
-    if not block.eff:
-        raise block.where.error(f"action {name!r} has no effects; every action needs at least one", 1)
+    if " " in body or "\t" in body:
+        raise where.error(f"an action name is one word, found {body!r}", start + 1)
     try:
-        return Operator(name, tuple(block.pre), tuple(block.eff))
+        check_name(body, "action name")
     except SymbolicError as exc:
-        raise block.where.error(f"action {name!r}: {exc}", 1) from exc
+        raise where.error(str(exc), start + 1) from exc
+    return _Block(body, where)
 
 
 def parse_operators(
@@ -301,62 +350,15 @@ def parse_operators(
         where = _Where(raw, number, source)
         header = _header(body)
         if body.startswith("("):
-            if block is None:
-                raise where.error(
-                    "a literal outside any action: start the block with an action name line", start + 1
-                )
-            if block.section == "name":
-                raise where.error(f"expected '{PRECONDITIONS_HEADER}' after action {block.name!r}", start + 1)
-            node = _read_one(raw, where, start)
-            if block.section == "pre":
-                if block.saw_none:
-                    raise where.error("'None' means no preconditions: remove it or the literals", start + 1)
-                block.pre.append(_condition(node, where, predicates))
-            else:
-                if isinstance(node, _Group) and _head(node) == "forall":
-                    raise where.error(
-                        "effects are literals; a forall is only allowed in preconditions", start + 1
-                    )
-                block.eff.append(_literal(node, where, predicates))
+            _add_literal(block, raw, where, start, predicates)
         elif header is not None:
-            lead = len(raw) - len(raw.lstrip()) + 1
-            if block is None:
-                raise where.error(f"{raw.strip()!r} before any action name line", lead)
-            expected = {"name": "pre", "pre": "eff"}.get(block.section)
-            if header != expected:
-                wanted = {"pre": PRECONDITIONS_HEADER, "eff": EFFECTS_HEADER}
-                hint = f"expected {wanted[expected]!r}" if expected else "a block has one of each section"
-                raise where.error(f"unexpected {raw.strip()!r} in action {block.name!r}: {hint}", lead)
-            block.section = header
-        elif body == NONE:
-            if block is None or block.section != "pre":
-                raise where.error("'None' is only allowed as the whole precondition list", start + 1)
-            if block.pre:
-                raise where.error(
-                    "'None' means no preconditions, but literals were listed before it", start + 1
-                )
-            block.saw_none = True
+            _enter_section(block, header, raw, where)
+        elif body.lower() == NONE.lower():
+            _mark_none(block, where, start)
         else:
-            if block is not None:
-                if block.section == "name":
-                    raise where.error(
-                        f"expected '{PRECONDITIONS_HEADER}' after action {block.name!r}, found {body!r}",
-                        start + 1,
-                    )
-                if block.section == "pre":
-                    raise where.error(
-                        f"expected a literal or '{EFFECTS_HEADER}' in action {block.name!r}, found {body!r}; "
-                        "literals are parenthesised, e.g. (GripperOpen)",
-                        start + 1,
-                    )
-                out.append(_finish(block))
-            if " " in body or "\t" in body:
-                raise where.error(f"an action name is one word, found {body!r}", start + 1)
-            try:
-                check_name(body, "action name")
-            except SymbolicError as exc:
-                raise where.error(str(exc), start + 1) from exc
-            block = _Block(body, where, [], [])
+            if block is not None and block.section == "eff":
+                out.append(block.finish())
+            block = _start_block(block, body, where, start)
     if block is not None:
-        out.append(_finish(block))
+        out.append(block.finish())
     return tuple(out)

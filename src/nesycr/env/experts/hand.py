@@ -46,15 +46,48 @@ class Primitives(Protocol):
 
 
 class Hand:
-    """Pick, place, hold a handle and let go, with the calls that fit the robot."""
+    """Pick, place, hold a handle and let go, with the calls that fit the robot.
+
+    It also remembers the height it last sent the tool to, so a script can rise straight up
+    before a sideways move that must pass above something (`rise_to`); None means the arm
+    is still at its home pose, above everything on the table.
+    """
 
     def __init__(self, api: Primitives, embodiment: Embodiment) -> None:
         self.api = api
         self.embodiment = embodiment
+        self.tool_z: float | None = None
 
     @property
     def suction(self) -> bool:
         return self.embodiment is Embodiment.SUCTION
+
+    # --- motions, with the tool height kept up to date -------------------------------------
+
+    def move_to(self, name: str, depth: float) -> None:
+        """move_gripper_to pointing down: the tool ends `depth` below the object's top."""
+        self.api.move_gripper_to(name, depth=depth)
+        self.tool_z = self.top(name) - depth
+
+    def move_to_position(self, pos: Sequence[float], *, clearance: float = 0.12, angle: float = 0.0) -> None:
+        self.api.move_to_position([float(v) for v in pos], lift_clearance=clearance, angle=angle)
+        self.tool_z = float(pos[2])
+
+    def glide_to(self, pos: Sequence[float], angle: float = 0.0) -> None:
+        """A straight tool path with no rise and no approach from above."""
+        self.move_to_position(pos, clearance=0.0, angle=angle)
+
+    def slide(self, direction: str, offset: float) -> None:
+        self.api.move_parallel(direction, offset)
+        if direction == "up" and self.tool_z is not None:
+            self.tool_z += offset
+
+    def rise_to(self, z: float) -> None:
+        """Straight up to height z, unless the tool is already that high."""
+        if self.tool_z is not None and self.tool_z < z:
+            self.slide("up", z - self.tool_z)
+
+    # --- end effector ----------------------------------------------------------------------
 
     def take(self) -> None:
         if self.suction:
@@ -74,11 +107,10 @@ class Hand:
         With the hand across the bar its long side reaches into the cabinet face or the lid
         and blocks the push, so the tool yaw is chosen here rather than by move_gripper_to.
         """
-        top = self.api.get_obj_bbox(handle)[1][2]
         centre = self.api.get_obj_pos(handle)
         size = self.api.get_obj_size(handle)
         along_x = size[0] >= size[1]
-        self.api.move_to_position([centre[0], centre[1], top], angle=math.pi / 2 if along_x else 0.0)
+        self.move_to_position([centre[0], centre[1], self.top(handle)], angle=math.pi / 2 if along_x else 0.0)
         if self.suction:
             self.api.attach_vacuum_handle(handle)
         else:
@@ -90,30 +122,26 @@ class Hand:
         else:
             self.api.release_handle()
 
+    # --- perception helpers ----------------------------------------------------------------
+
     def height(self, name: str) -> float:
         return float(self.api.get_obj_size(name)[2])
 
+    def top(self, name: str) -> float:
+        return float(self.api.get_obj_bbox(name)[1][2])
+
+    # --- compound steps --------------------------------------------------------------------
+
     def pick(self, name: str, depth_fraction: float = 0.5) -> None:
         """Tool to a fraction of the object's height below its top, then take hold (facts §3: h/2)."""
-        self.api.move_gripper_to(name, depth=self.height(name) * depth_fraction)
-        self.take()
-
-    def pick_from_above(self, name: str, clearance: float) -> None:
-        """As `pick` (depth h/2), descending only `clearance` from above: for objects up high,
-        where the usual 0.12 m approach point lies beyond the arm's reach."""
-        top = self.top(name)
-        centre = self.api.get_obj_pos(name)
-        self.api.move_to_position([centre[0], centre[1], top - self.height(name) / 2.0], lift_clearance=clearance)
+        self.move_to(name, self.height(name) * depth_fraction)
         self.take()
 
     def place(self, name: str, xy: Sequence[float], support_top: float, extra: float = DROP_CLEARANCE) -> None:
         """Carry the held object so its centre is at xy, `extra` above the support, and let go."""
         half = self.height(name) / 2.0
-        self.api.move_to_position([float(xy[0]), float(xy[1]), support_top + half + extra])
+        self.move_to_position([float(xy[0]), float(xy[1]), support_top + half + extra])
         self.let_go()
-
-    def top(self, name: str) -> float:
-        return float(self.api.get_obj_bbox(name)[1][2])
 
     def clear_to_floor(self, name: str, depth_fraction: float = 0.5) -> None:
         """Move an object out of the way to a free spot on the table."""

@@ -17,7 +17,7 @@ def open_lid(hand: Hand, task: HingeTask) -> None:
     hand.hold_handle(task.handle)
     lid = api.get_obj_pos(task.lid)
     reach = api.get_obj_size(task.lid)[0]
-    api.move_to_position([lid[0] + 0.5 * reach, lid[1], lid[2] + reach], lift_clearance=0.0)
+    hand.glide_to([lid[0] + 0.5 * reach, lid[1], lid[2] + reach])
     hand.release_handle()
 
 
@@ -27,7 +27,7 @@ def close_lid(hand: Hand, task: HingeTask) -> None:
     hand.hold_handle(task.handle)
     body = api.get_obj_pos(task.body)
     size = api.get_obj_size(task.body)
-    api.move_to_position([body[0] - 0.5 * size[0], body[1], body[2] + 0.5 * size[2]], lift_clearance=0.0)
+    hand.glide_to([body[0] - 0.5 * size[0], body[1], body[2] + 0.5 * size[2]])
     hand.release_handle()
 
 

@@ -29,5 +29,5 @@ def solve_pick_place(hand: Hand, task: PickPlaceTask) -> None:
         centre = api.get_obj_pos(task.container)
         dx, dy = slots[index % len(slots)]
         rim = hand.top(task.container)
-        api.move_to_position([centre[0] + dx, centre[1] + dy, rim + hand.height(cube) + PLACE_ABOVE])
+        hand.move_to_position([centre[0] + dx, centre[1] + dy, rim + hand.height(cube) + PLACE_ABOVE])
         hand.let_go()

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from nesycr.env.experts.hand import Hand
@@ -12,13 +14,14 @@ TRAVEL_FRACTION = 0.85
 DROP_NOISE = 0.02
 """Half-width of the uniform xy jitter of each drop point, drawn from the expert's generator."""
 LIFT_AFTER_OPEN = 0.05
-HIGH_PICK_CLEARANCE = 0.05
-"""The cylinders start on the cabinet top, too high for the usual 0.12 m approach from above."""
+CLEAR_ABOVE_CABINET = 0.09
+"""Carrying height above the cabinet top: the cylinders wait there, and the usual 0.12 m rise
+above them would leave the arm's reach, so the tool rises once and glides at this height."""
 
 
-def slide(hand: Hand, handle: str, direction: str, travel: float) -> None:
+def slide_drawer(hand: Hand, handle: str, direction: str, travel: float) -> None:
     hand.hold_handle(handle)
-    hand.api.move_parallel(direction, travel)
+    hand.slide(direction, travel)
     hand.release_handle()
 
 
@@ -26,15 +29,23 @@ def solve_prismatic(hand: Hand, task: PrismaticTask, rng: np.random.Generator) -
     api = hand.api
     travel = TRAVEL_FRACTION * api.get_obj_size(task.drawer)[1]
     if task.top_starts_open:
-        slide(hand, task.top_handle, task.close_direction, travel)
+        slide_drawer(hand, task.top_handle, task.close_direction, travel)
     if task.config.obst_level >= 1:
-        slide(hand, task.handle, task.open_direction, travel)
-        api.move_parallel("up", LIFT_AFTER_OPEN)
+        slide_drawer(hand, task.handle, task.open_direction, travel)
+        hand.slide("up", LIFT_AFTER_OPEN)
+    safe = hand.top(task.body) + CLEAR_ABOVE_CABINET
     for cylinder in task.goal_objects:
-        hand.pick_from_above(cylinder, HIGH_PICK_CLEARANCE)
+        hand.rise_to(safe)
+        x, y, _ = api.get_obj_pos(cylinder)
+        hand.glide_to([x, y, safe])
+        hand.glide_to([x, y, hand.top(cylinder) - hand.height(cylinder) / 2.0])
+        hand.take()
+        hand.rise_to(safe)
         centre = api.get_obj_pos(task.drawer)
-        height = api.get_obj_size(task.drawer)[2]
         nx, ny = rng.uniform(-DROP_NOISE, DROP_NOISE, size=2)
-        api.move_to_position([centre[0] + nx, centre[1] + ny, centre[2] + height + hand.height(cylinder)])
+        drop_z = centre[2] + api.get_obj_size(task.drawer)[2] + hand.height(cylinder)
+        # Hand along x, so its long side stays clear of the cabinet face above the open drawer.
+        hand.glide_to([centre[0] + nx, centre[1] + ny, safe], angle=math.pi / 2)
+        hand.glide_to([centre[0] + nx, centre[1] + ny, drop_z], angle=math.pi / 2)
         hand.let_go()
-    slide(hand, task.handle, task.close_direction, travel)
+    slide_drawer(hand, task.handle, task.close_direction, travel)

@@ -19,9 +19,9 @@ def solve_sweep(hand: Hand, task: SweepTask) -> None:
             hand.place(piece, (x, api.get_obj_pos(task.board)[1]), hand.top(task.board))
         tray = task.container_for(piece)
         delta_y = api.get_obj_pos(tray)[1] - api.get_obj_pos(piece)[1]
-        api.move_gripper_to(piece, depth=hand.height(piece) / PUSH_DEPTH_DIVISOR)
+        hand.move_to(piece, hand.height(piece) / PUSH_DEPTH_DIVISOR)
         if hand.suction:
             hand.take()
-        api.move_parallel("right" if delta_y > 0 else "left", abs(delta_y) + PUSH_OVERSHOOT)
+        hand.slide("right" if delta_y > 0 else "left", abs(delta_y) + PUSH_OVERSHOOT)
         if hand.suction:
             hand.let_go()

@@ -287,10 +287,17 @@ def parse_code(answer: str, limit: int = 200_000) -> str:
     if not code.strip():
         raise AnswerError("the program is empty; write the code for the procedure")
     try:
-        ast.parse(code)
+        tree = ast.parse(code)
     except SyntaxError as exc:
         where = f"line {exc.lineno}, column {exc.offset}" if exc.lineno else "somewhere"
         quoted = f": {exc.text.strip()!r}" if exc.text else ""
         hint = "" if python or blocks else " (no ```python block was found, so the whole answer was read as code)"
         raise AnswerError(f"the program is not valid Python: {exc.msg} at {where}{quoted}{hint}") from None
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.Import, ast.ImportFrom)):
+            names = ", ".join(alias.name for alias in node.names)
+            raise AnswerError(
+                f"the program imports {names} at line {node.lineno}; nothing can be imported: "
+                "use only the documented functions and plain Python"
+            )
     return code + "\n"

@@ -76,7 +76,8 @@ class ChatRequest:
 
     def summary(self) -> dict[str, Any]:
         """The body with every image replaced by the hash of its bytes, to store beside an answer."""
-        return _without_images(self.body())
+        summary: dict[str, Any] = _without_images(self.body())
+        return summary
 
 
 def canonical_json(value: Any) -> str:

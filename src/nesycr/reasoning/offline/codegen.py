@@ -51,6 +51,8 @@ class _Tool:
     held: str | None = None
     at: str | None = None
     """The destination the held object has already been carried to."""
+    landed: tuple[str, str] | None = None
+    """The last object let go and where it had been carried: seeing it arrive there later is no push."""
     slots: dict[str, int] = field(default_factory=dict)
 
 
@@ -110,7 +112,7 @@ class _Writer:
             step.explained.add(Atom(fam.near, (approached,)))
             step.lines.append(self._approach(index, self._approach_target(index, approached)))
         grasped = self._grasp_step(index, op, step)
-        mode = self._motion_step(index, op, approached or grasped, released, step)
+        mode = self._motion_step(index, op, approached, grasped, released, step)
         if released is not None or opens or mode == "coarse":
             self._release_step(op, released, step)
         if not step.lines and any(a.predicate == fam.near for a in op.delete):
@@ -207,7 +209,7 @@ class _Writer:
         self.tool.held, self.tool.near, self.tool.at = obj, None, None
 
     def _motion_step(
-        self, index: int, op: Operator, reached: str | None, released: str | None, step: _Step
+        self, index: int, op: Operator, approached: str | None, grasped: str | None, released: str | None, step: _Step
     ) -> str | None:
         """The motion that makes the operator's relations true; relations it does not explain are
         consequences (an approach or a grasp does not move the object, other objects settle)."""
@@ -221,10 +223,10 @@ class _Writer:
             if _moves(relations, released):
                 self._carry(index, op, released, step, letting_go=True)
             return "carry"
-        if reached is not None:
-            if _args(op.add, "OverOf", first=reached):
-                self._carry(index, op, reached, step, letting_go=False)
-                return "carry"
+        if grasped is not None and _args(op.add, "OverOf", first=grasped):
+            self._carry(index, op, grasped, step, letting_go=False)
+            return "carry"
+        if grasped is not None or approached is not None:
             return None
         held, near = self.tool.held, self.tool.near
         if held is not None:
@@ -233,6 +235,8 @@ class _Writer:
                 return "carry"
             return self._lift(op, step)
         if near is not None:
+            if self.tool.landed is not None and self.tool.landed[0] == near:
+                relations = [a for a in relations if a.args[1] != self.tool.landed[1]]
             if _moves(relations, near):
                 goal = _goal(op, near, relations, allow_over=False)
                 if not self.tool.placed:
@@ -260,6 +264,7 @@ class _Writer:
             step.lines.append(RELEASE_CALL[self.embodiment])
         step.explained.add(Atom(self.family.free))
         around = _args(op.add, self.family.near)
+        self.tool.landed = (obj, self.tool.at) if obj is not None and self.tool.at is not None else None
         self.tool.held, self.tool.at = None, None
         self.tool.near = around[0] if around else None
         self.tool.placed = False

@@ -1,0 +1,58 @@
+"""The README's commands, run through the real CLI."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from nesycr.cli.main import app
+
+CONFIGS = Path(__file__).resolve().parents[2] / ".." / "shared" / "benchmark" / "official-configs"
+runner = CliRunner()
+
+
+def test_run_on_the_embedded_defaults(tmp_path: Path) -> None:
+    out = tmp_path / "demo"
+    result = runner.invoke(app, ["run", "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    for heading in ("Demonstration", "Counterfactual adaptation", "Procedure: demonstrated", "Program", "Outcome"):
+        assert heading in result.output
+    assert "SR 1" in result.output
+    for name in ("specification.json", "program.py", "result.json", "outcome.json", "before_top.png", "after_top.png"):
+        assert (out / name).is_file(), name
+
+
+def test_run_refuses_episode_without_config(tmp_path: Path) -> None:
+    result = runner.invoke(app, ["run", "--episode", "3", "--out", str(tmp_path)])
+    assert result.exit_code != 0
+    assert "--episode needs --config" in result.output
+
+
+@pytest.mark.skipif(not CONFIGS.is_dir(), reason="../shared/benchmark is not beside the repository")
+def test_bench_then_report(tmp_path: Path) -> None:
+    run_dir = tmp_path / "bench"
+    args = ["bench", "--method", "nesycr", "--configs", str(CONFIGS / "affo_low.json"), "--episodes", "0",
+            "--seeds", "0", "--workers", "0", "--out", str(run_dir)]
+    result = runner.invoke(app, args)
+    assert result.exit_code == 0, result.output
+    lines = (run_dir / "results.jsonl").read_text().splitlines()
+    assert len(lines) == 1 and json.loads(lines[0])["config"] == "affo_low"
+    again = runner.invoke(app, args)
+    assert again.exit_code == 2 and "--resume" in again.output
+    resumed = runner.invoke(app, [*args, "--resume"])
+    assert resumed.exit_code == 0, resumed.output
+    assert len((run_dir / "results.jsonl").read_text().splitlines()) == 1
+
+    report = runner.invoke(app, ["report", str(run_dir), "--out", str(tmp_path / "report")])
+    assert report.exit_code == 0, report.output
+    assert "Obstruction & Affordance" in (tmp_path / "report" / "report.md").read_text()
+    assert (tmp_path / "report" / "success.png").is_file()
+
+
+def test_bench_needs_exactly_one_source(tmp_path: Path) -> None:
+    result = runner.invoke(app, ["bench", "--out", str(tmp_path / "x")])
+    assert result.exit_code != 0
+    assert "exactly one of --configs" in result.output
