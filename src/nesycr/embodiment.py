@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-from enum import Enum
+from enum import StrEnum
 
 
-class Embodiment(str, Enum):
+class Embodiment(StrEnum):
     """`gripper`: 9-DoF Panda with two fingers; `suction`: 7-DoF Panda with a vacuum cup."""
 
     GRIPPER = "gripper"

@@ -45,12 +45,12 @@ def test_sigkill_then_resume_gives_the_same_lines(tmp_path):
 
     killed = tmp_path / "killed"
     script = (
-        "import sys; sys.path.insert(0, %r)\n"
+        f"import sys; sys.path.insert(0, {str(HERE)!r})\n"
         "from test_runner import make_jobs\n"
         "from nesycr.bench.runner import run_bench\n"
         "from pathlib import Path\n"
-        "run_bench(make_jobs(12), Path(%r), workers=2, function=%r, show_progress=False)\n"
-    ) % (str(HERE), str(killed), FAKE)
+        f"run_bench(make_jobs(12), Path({str(killed)!r}), workers=2, function={FAKE!r}, show_progress=False)\n"
+    )
     env = dict(os.environ, FAKE_EPISODE_SECONDS="0.3")
     proc = subprocess.Popen([sys.executable, "-c", script], env=env, start_new_session=True)
     results = killed / "results.jsonl"

@@ -44,8 +44,12 @@ class Scene:
                 return str(a)
         raise AssertionError(f"{obj} rests nowhere")
 
+    def _leave(self) -> list[str]:
+        """The tool moves away: whatever it surrounded, it no longer does."""
+        return [str(a) for a in self.state if a.predicate == "GripperSurrounding"]
+
     def pick(self, obj: str) -> Scene:
-        self._step([f"(GripperSurrounding {obj})"])
+        self._step([f"(GripperSurrounding {obj})"], self._leave())
         return self._step(
             ["(GripperClosed)", f"(GripperHolding {obj})"], ["(GripperOpen)", f"(GripperSurrounding {obj})"]
         )
@@ -74,14 +78,14 @@ class Scene:
     def turn(self, handle: str, part: str, to: str) -> Scene:
         """Grasp a handle, open or close its lid or drawer, let go."""
         was = "Closed" if to == "Open" else "Open"
-        self._step()  # the motion to the handle changes no atom
+        self._step([], self._leave())  # handles are never surrounded: often a no-change keyframe
         self._step(["(GripperClosed)", f"(GripperHolding {handle})"], ["(GripperOpen)"])
         extra = [a for a in map(str, self.state) if a.startswith(f"(OnTopOf {part} ")] if to == "Closed" else []
         self._step([f"({to} {part})"], [f"({was} {part})", *extra])
         return self._step(["(GripperOpen)"], ["(GripperClosed)", f"(GripperHolding {handle})"])
 
     def sweep(self, piece: str, into: str) -> Scene:
-        self._step([f"(GripperSurrounding {piece})"])
+        self._step([f"(GripperSurrounding {piece})"], self._leave())
         return self._step([f"(InsideOf {piece} {into})"], [self._rel(piece)])
 
 
@@ -163,3 +167,53 @@ def drawer_demo(start_closed: bool = False) -> Scene:
 def sweep_demo() -> Scene:
     s = Scene(SWEEP, [*SWEEP_FACTS, "(OnTopOf white_rook board)"])
     return s.sweep("white_rook", "left_chess_box")
+
+
+CUBES = ("red_cube", "blue_cube", "yellow_cube", "green_cube", "purple_cube")
+PIECES = ("white_rook", "black_knight", "white_bishop")
+FRUITS = ("apple", "orange", "lemon")
+CYLINDERS = ("c1", "c2", "c3", "c4")
+COMPOSITE = (
+    "floor", "toy_box", *CUBES, "board", "right_chess_box", "left_chess_box", *PIECES,
+    "hinge_body", "hinge_lid", "hinge_handle", *FRUITS,
+    "drawer_body", "bottom_drawer", "bottom_drawer_handle", "top_drawer", "top_drawer_handle", *CYLINDERS,
+)  # fmt: skip
+COMPOSITE_FACTS = (*PICK_FACTS, *SWEEP_FACTS, *HINGE_FACTS, "(OnTopOf drawer_body floor)")
+
+
+def composite_demo() -> Scene:
+    """A high-density episode with no obstacles: all four subtasks, in config order."""
+    facts = [
+        *COMPOSITE_FACTS,
+        *(f"(OnTopOf {c} floor)" for c in CUBES),
+        *(f"(OnTopOf {p} board)" for p in PIECES),
+        "(Open hinge_lid)",
+        *(f"(OnTopOf {f} floor)" for f in FRUITS),
+        "(Open bottom_drawer)",
+        "(Closed top_drawer)",
+        *(f"(OnTopOf {c} drawer_body)" for c in CYLINDERS),
+    ]
+    s = Scene(COMPOSITE, facts)
+    for cube in CUBES:
+        s.put(cube, "toy_box")
+    for piece in PIECES:
+        s.sweep(piece, "left_chess_box" if piece.startswith("white") else "right_chess_box")
+    for fruit in FRUITS:
+        s.put(fruit, "hinge_body")
+    s.turn("hinge_handle", "hinge_lid", "Closed")
+    for cylinder in CYLINDERS:
+        s.put(cylinder, "bottom_drawer")
+    return s.turn("bottom_drawer_handle", "bottom_drawer", "Closed")
+
+
+COMPOSITE_OBSTACLES = (
+    *COMPOSITE_FACTS,
+    "(OnTopOf red_cube floor)", "(OnTopOf blue_cube red_cube)", "(OnTopOf yellow_cube blue_cube)",
+    "(OnTopOf green_cube floor)", "(OnTopOf purple_cube floor)",
+    "(InsideOf white_rook right_chess_box)", "(InsideOf black_knight left_chess_box)", "(OnTopOf white_bishop board)",
+    "(Closed hinge_lid)", "(OnTopOf apple hinge_lid)", "(OnTopOf orange floor)", "(OnTopOf lemon floor)",
+    "(Closed bottom_drawer)", "(Open top_drawer)", "(OnTopOf top_drawer bottom_drawer_handle)",
+    *(f"(OnTopOf {c} drawer_body)" for c in CYLINDERS),
+)  # fmt: skip
+"""Every obstacle of level 2 at once: a three-high stack, both pieces in the wrong box, a fruit on
+the closed lid, the bottom drawer closed under an open top drawer."""

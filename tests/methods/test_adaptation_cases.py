@@ -4,11 +4,14 @@ from __future__ import annotations
 
 import pytest
 from tabletop_demos import (
+    COMPOSITE_OBSTACLES,
     DRAWER,
     HINGE_FACTS,
+    PICK,
     PICK_FACTS,
     SWEEP_FACTS,
     Scene,
+    composite_demo,
     drawer_demo,
     hinge_demo,
     pick_place_demo,
@@ -21,7 +24,9 @@ from nesycr.embodiment import Embodiment
 from nesycr.methods.nesycr import NeSyCR
 from nesycr.methods.problem import TransferProblem
 from nesycr.methods.specification import TaskSpecification
-from nesycr.symbolic.atoms import Atom
+from nesycr.reasoning.offline import OfflineReasoner
+from nesycr.reasoning.protocol import GoalRequest
+from nesycr.symbolic.atoms import Atom, Literal
 from nesycr.symbolic.execution import Typing, rollout
 from nesycr.symbolic.predicates import FINGER_PREDICATES, VACUUM_PREDICATES
 
@@ -181,3 +186,33 @@ def test_zero_budget_passes_the_procedure_through(budget: int) -> None:
     target = [*PICK_FACTS, "(OnTopOf red_cube floor)", "(OnTopOf blue_cube red_cube)"]
     spec = solve(problem(pick_place_demo(), target, budget=budget))
     assert spec.budget_used == 0 and not spec.converged and not spec.trace
+
+
+@pytest.mark.parametrize("embodiment", [Embodiment.GRIPPER, Embodiment.SUCTION])
+def test_high_density_episode_with_every_obstacle_converges_within_table_5s_budget(embodiment: Embodiment) -> None:
+    spec = solve(problem(composite_demo(), COMPOSITE_OBSTACLES, embodiment=embodiment, budget=30))
+    assert spec.converged and spec.budget_used <= 10
+    assert all(step.applied for step in spec.trace)
+
+
+class WantsBothCubes(OfflineReasoner):
+    """Overrides the goal: the demonstration moved one cube, the task asks for both."""
+
+    def propose_goal(self, request: GoalRequest) -> tuple[Literal, ...] | None:
+        return (*request.default_goal, Literal(Atom("InsideOf", ("blue_cube", "toy_box"))))
+
+
+def test_valid_procedure_that_misses_the_goal_gets_the_missing_steps_appended() -> None:
+    demo = Scene(PICK, [*PICK_FACTS, "(OnTopOf red_cube floor)", "(OnTopOf blue_cube floor)"]).put(
+        "red_cube", "toy_box"
+    )
+    p = problem(demo, [*PICK_FACTS, "(OnTopOf red_cube floor)", "(OnTopOf blue_cube floor)"])
+    spec = NeSyCR(reasoner=WantsBothCubes()).specify(p)
+    assert spec.converged and spec.budget_used == 1
+    assert spec.trace[0].failing is None and spec.trace[0].unmet_goal
+    assert names(spec)[4:] == [
+        "ApproachBlueCube",
+        "GraspBlueCube",
+        "MoveBlueCubeOverToyBox",
+        "ReleaseBlueCubeIntoToyBox",
+    ]

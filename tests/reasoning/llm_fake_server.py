@@ -15,13 +15,14 @@ import socket
 import time
 from collections import deque
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 from pytest_httpserver import HTTPServer
 from werkzeug import Request, Response
 
 from nesycr.embodiment import Embodiment
+from nesycr.symbolic.execution import rollout
 from nesycr.symbolic.predicates import DEFAULT_PREDICATES
 from nesycr.symbolic.text import parse_literal, parse_operators, parse_state
 
@@ -163,6 +164,31 @@ def _operators(text: str) -> tuple[Any, ...]:
     return () if text.startswith("None") else parse_operators(text)
 
 
+def _changes(line: str) -> tuple[frozenset[Any], frozenset[Any]]:
+    added: set[Any] = set()
+    removed: set[Any] = set()
+    for part in line.split("; "):
+        if part.startswith("(+) "):
+            added.add(parse_literal(part[4:]).atom)
+        elif part.startswith("(-) "):
+            removed.add(parse_literal(part[4:]).atom)
+    return frozenset(added), frozenset(removed)
+
+
+def _demonstration(user: str, index: int, before: frozenset[Any]) -> tuple[frozenset[Any], ...]:
+    """Every state of the demonstration, rebuilt from this step's state and each step's changes."""
+    label = "What each step of the whole demonstration changed, for context:"
+    if label not in user:
+        return ()
+    steps = [_changes(line.split(": ", 1)[1]) for line in _block(user, label).splitlines()]
+    states = [before]
+    for added, removed in reversed(steps[: index - 1]):
+        states.insert(0, (states[0] - added) | removed)
+    for added, removed in steps[index - 1 :]:
+        states.append((states[-1] - removed) | added)
+    return tuple(states)
+
+
 def _embodiment(text: str) -> Embodiment:
     return Embodiment.SUCTION if "VacuumSuction" in text else Embodiment.GRIPPER
 
@@ -187,7 +213,12 @@ def competent_answer(body: dict[str, Any]) -> str:
         step = re.search(r"Step (\d+) of the demonstration", user)
         assert step is not None, "no step number in the prompt"
         index = int(step.group(1))
-        op = offline.label_transition(TransitionRequest(index, instruction, objects, DEFAULT_PREDICATES, before, after))
+        demonstration = _demonstration(user, index, before)
+        op = offline.label_transition(
+            TransitionRequest(
+                index, instruction, objects, DEFAULT_PREDICATES, before, after, demonstration=demonstration
+            )
+        )
         if as_json:
             return json.dumps(
                 {
@@ -230,6 +261,10 @@ def competent_answer(body: dict[str, Any]) -> str:
             unmet_goal=_literals(_block(user, "Goal literals not yet reached:")),
             demonstration=_operators(_block(user, "Kinds of action in the demonstration:")),
         )
+        initial = _block(user, "State of the new setting before the first action:")
+        if not initial.startswith("(not given)"):
+            states = rollout(_state(initial), request.executed).states
+            request = replace(request, states=states)
         patch = offline.propose_patch(request)
         if as_json:
             return json.dumps({"rationale": patch.rationale, "search": patch.search, "replace": patch.replace})

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Iterator
+from pathlib import Path
 
 import pytest
 from llm_fake_server import FakeVLM, completion, drop, error, stall
@@ -170,6 +171,13 @@ def test_auth_and_not_found_say_what_to_check(server: HTTPServer, fake: FakeVLM,
 
 def test_endpoint_errors_are_reasoner_errors_the_pipeline_records() -> None:
     assert issubclass(EndpointError, ReasonerError)
+
+
+def test_a_missing_key_fails_when_the_reasoner_is_made_not_mid_run(tmp_path: Path) -> None:
+    with pytest.raises(ConfigError, match=r"no API key: set OPENAI_API_KEY"):
+        reasoner_for(LLMSettings())
+    (tmp_path / "ab").mkdir()
+    assert reasoner_for(LLMSettings(cache_dir=tmp_path, cache_mode="replay")).name == "llm"
 
 
 def test_openai_itself_needs_a_key() -> None:

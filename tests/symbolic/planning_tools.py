@@ -46,7 +46,11 @@ def generator(domain: str) -> Callable[..., str]:
     return importlib.import_module(f"{IPC}.{domain}.generator").make_problem  # type: ignore[no-any-return]
 
 
-def plan_with_fast_downward(tools: Tools, domain: Path, problem: Path, workdir: Path) -> str:
+UNSOLVABLE = {11, 12}  # Fast Downward's exit codes for a task proved (or found) unsolvable
+
+
+def plan_with_fast_downward(tools: Tools, domain: Path, problem: Path, workdir: Path) -> str | None:
+    """Fast Downward's plan, or None when it proves the problem unsolvable."""
     plan = workdir / "plan.txt"
     result = subprocess.run(
         [
@@ -65,6 +69,8 @@ def plan_with_fast_downward(tools: Tools, domain: Path, problem: Path, workdir: 
         timeout=120,
         check=False,
     )
+    if result.returncode in UNSOLVABLE:
+        return None
     if result.returncode != 0 or not plan.exists():
         raise AssertionError(f"Fast Downward failed on {problem} (rc {result.returncode}):\n{result.stdout[-2000:]}")
     return plan.read_text()

@@ -13,6 +13,7 @@ from collections import Counter
 from pathlib import Path
 from typing import Any
 
+import pytest
 from planning_tools import Tools, generator, plan_with_fast_downward, tools_or_skip, validate_with_val
 
 from nesycr.symbolic import rollout
@@ -70,6 +71,8 @@ def broken_variants(
     """The plan itself and broken copies; each kind at positions drawn from `rng`."""
     n = len(plan)
     variants: dict[str, tuple[PlanStep, ...]] = {"original": plan}
+    if n < 2:
+        return variants
     for i in sorted(rng.sample(range(n), min(3, n))):
         variants[f"drop {i}"] = plan[:i] + plan[i + 1 :]
     for i in sorted(rng.sample(range(n - 1), min(2, n - 1))):
@@ -98,23 +101,28 @@ def broken_variants(
     return variants
 
 
-def test_rollout_agrees_with_val_on_fast_downward_plans_and_broken_variants(tmp_path: Path) -> None:
+def crosscheck(cases: dict[str, list[dict[str, Any]]], tmp_path: Path, seed: int) -> tuple[int, Counter[str]]:
+    """Compare verdicts on every plan; return how many were checked and their kinds (VAL's view)."""
     tools: Tools = tools_or_skip()
-    rng = random.Random(20240601)
+    rng = random.Random(seed)
     checked = 0
     kinds: Counter[str] = Counter()
     mismatches: list[str] = []
-    for name, cases in CASES.items():
+    for name, problems in cases.items():
         domain_file = tools.ipc / name / "domain.pddl"
         domain = read_domain(domain_file)
-        for number, kwargs in enumerate(cases):
+        for number, kwargs in enumerate(problems):
             work = tmp_path / f"{name}-{number}"
             work.mkdir()
             problem_text = generator(name)(**kwargs)
             problem_file = work / "problem.pddl"
             problem_file.write_text(problem_text)
             problem = read_problem(problem_text)
-            plan = parse_plan(plan_with_fast_downward(tools, domain_file, problem_file, work))
+            found = plan_with_fast_downward(tools, domain_file, problem_file, work)
+            if found is None:
+                kinds["unsolvable problem"] += 1
+                continue
+            plan = parse_plan(found)
             typing = problem.typing(domain)
             for label, steps in broken_variants(plan, problem, domain, rng).items():
                 plan_file = work / f"plan-{checked}.txt"
@@ -128,5 +136,22 @@ def test_rollout_agrees_with_val_on_fast_downward_plans_and_broken_variants(tmp_
                 kinds["valid" if val[2] else "goal unmet" if val[0] else "fails"] += 1
                 checked += 1
     assert not mismatches, "\n".join(mismatches)
-    assert len(CASES) >= 5 and checked >= 200, (len(CASES), checked)
+    return checked, kinds
+
+
+def test_rollout_agrees_with_val_on_fast_downward_plans_and_broken_variants(tmp_path: Path) -> None:
+    checked, kinds = crosscheck(CASES, tmp_path, seed=20240601)
+    assert len(CASES) >= 5 and checked >= 200 and not kinds["unsolvable problem"], (len(CASES), checked, kinds)
     assert min(kinds["valid"], kinds["goal unmet"], kinds["fails"]) >= 10, kinds
+
+
+@pytest.mark.slow
+def test_rollout_agrees_with_val_on_more_seeds(tmp_path: Path) -> None:
+    """The same sizes with five more seeds per seeded domain (about 700 plans)."""
+    more = {
+        name: [{**problems[0], "seed": seed} for seed in range(3, 8)]
+        for name, problems in CASES.items()
+        if "seed" in problems[0]
+    }
+    checked, kinds = crosscheck(more, tmp_path, seed=7)
+    assert checked >= 600 and kinds["valid"] >= 50, (checked, kinds)

@@ -124,7 +124,7 @@ def run_command(
     if cache_dir is not None:
         options["cache_dir"] = str(cache_dir)
     if replay:
-        options["mode"] = "replay"
+        options["cache_mode"] = "replay"
     try:
         job = _job(config, episode, seed, method, reasoner, options, out, demo_dir)
         with console.status("running the episode (demonstration, adaptation, synthesis, execution)..."):

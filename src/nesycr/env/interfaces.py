@@ -10,7 +10,7 @@ MuJoCo types.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from enum import Enum
+from enum import StrEnum
 from typing import Protocol
 
 import numpy as np
@@ -18,7 +18,7 @@ import numpy as np
 from nesycr.embodiment import Embodiment
 
 
-class ObjectKind(str, Enum):
+class ObjectKind(StrEnum):
     FLOOR = "floor"
     CUBE = "cube"
     CYLINDER = "cylinder"

@@ -40,6 +40,10 @@ FRUIT_COLOURS: Mapping[str, RGBA] = {
     "lemon": (0.98, 0.90, 0.25, 1.0),
 }
 
+_ROLLING_CONTACT: Mapping[str, object] = {"condim": 6, "friction": [1.0, 0.005, 0.02]}
+"""Round fruits get rolling resistance: with MuJoCo's default (condim 3) a sphere resting on the
+closed lid, which sags a few milliradians, rolls off by itself within two seconds."""
+
 _GEOM_TYPES = {
     "box": mujoco.mjtGeom.mjGEOM_BOX,
     "sphere": mujoco.mjtGeom.mjGEOM_SPHERE,
@@ -235,6 +239,7 @@ def add_to_spec(spec: mujoco.MjSpec, placed: Placed) -> tuple[SceneObject, ...]:
                 pos=list(part.pos),
                 rgba=list(part.rgba),
                 density=link.density,
+                **(_ROLLING_CONTACT if link.kind is ObjectKind.FRUIT else {}),
             )
             names.append(gname)
         out.append(

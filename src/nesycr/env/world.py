@@ -7,6 +7,7 @@ run whatever moves the simulation.
 
 from __future__ import annotations
 
+import difflib
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -58,8 +59,6 @@ class WorldEvent:
 
 
 def did_you_mean(name: str, names: Sequence[str]) -> str:
-    import difflib
-
     close = difflib.get_close_matches(name, names, n=3)
     return f"; did you mean {', '.join(repr(c) for c in close)}?" if close else f"; known objects: {list(names)}"
 
@@ -67,7 +66,7 @@ def did_you_mean(name: str, names: Sequence[str]) -> str:
 class World:
     """A compiled scene stepping under MuJoCo, with the robot at home and every object settled."""
 
-    def __init__(self, scene: SceneLike, *, timestep: float = 0.002, settle_steps: int = SETTLE_STEPS) -> None:
+    def __init__(self, scene: SceneLike, *, timestep: float = 0.004, settle_steps: int = SETTLE_STEPS) -> None:
         self._scene = scene
         self._embodiment = Embodiment.parse(scene.embodiment)
         self.robot: RobotHandles = robot_handles(self._embodiment)
@@ -247,14 +246,18 @@ class World:
             raise MotionError(f"cannot attach {name!r}: a {obj.kind.value} is fixed to the scene, not a free object")
         eq = self._weld_id(obj)
         body = self.model.body(obj.body).id
+        tool_inverse = np.empty(4)
+        mujoco.mju_negQuat(tool_inverse, self.data.xquat[self._tool_body])
+        # The weld point is the object's origin (anchor given in the tool frame), so a small
+        # orientation error turns the object about itself instead of swinging it about the hand.
+        anchor = np.empty(3)
+        mujoco.mju_rotVecQuat(anchor, self.data.xpos[body] - self.data.xpos[self._tool_body], tool_inverse)
         inverse = np.empty(4)
         mujoco.mju_negQuat(inverse, self.data.xquat[body])
-        rel_pos = np.empty(3)
-        mujoco.mju_rotVecQuat(rel_pos, self.data.xpos[self._tool_body] - self.data.xpos[body], inverse)
         rel_quat = np.empty(4)
         mujoco.mju_mulQuat(rel_quat, inverse, self.data.xquat[self._tool_body])
         self.model.eq_data[eq, :] = 0.0
-        self.model.eq_data[eq, 3:6] = rel_pos
+        self.model.eq_data[eq, 0:3] = anchor
         self.model.eq_data[eq, 6:10] = rel_quat
         self.model.eq_data[eq, 10] = 1.0
         self.data.eq_active[eq] = 1
@@ -320,6 +323,12 @@ class World:
         rot = self.data.geom_xmat[geoms].reshape(-1, 3, 3)
         centre = self.data.geom_xpos[geoms] + np.einsum("gij,gj->gi", rot, local[:, :3])
         half = np.einsum("gij,gj->gi", np.abs(rot), local[:, 3:])
+        # Round geoms have exact boxes: a turned sphere's rotated local box would grow up to sqrt(3) times.
+        kinds, sizes = self.model.geom_type[geoms], self.model.geom_size[geoms]
+        sphere = kinds == mujoco.mjtGeom.mjGEOM_SPHERE
+        half[sphere] = sizes[sphere, :1]
+        ellipsoid = kinds == mujoco.mjtGeom.mjGEOM_ELLIPSOID
+        half[ellipsoid] = np.sqrt(np.einsum("gij,gj->gi", rot[ellipsoid] ** 2, sizes[ellipsoid] ** 2))
         return np.stack([(centre - half).min(axis=0), (centre + half).max(axis=0)])
 
     def _drag_handle(self) -> None:

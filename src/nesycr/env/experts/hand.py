@@ -13,6 +13,7 @@ from collections.abc import Sequence
 from typing import Protocol
 
 from nesycr.embodiment import Embodiment
+from nesycr.env.experts.space import free_spot
 
 DROP_CLEARANCE = 0.01
 """How far above its support an object is let go (facts §3: support top + h/2 + 0.01)."""
@@ -145,6 +146,6 @@ class Hand:
 
     def clear_to_floor(self, name: str, depth_fraction: float = 0.5) -> None:
         """Move an object out of the way to a free spot on the table."""
+        xy = free_spot(self.api, name)
         self.pick(name, depth_fraction)
-        xy = self.api.get_empty_floor_xy(name)
         self.place(name, xy, self.top("floor"))

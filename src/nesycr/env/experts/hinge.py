@@ -1,4 +1,8 @@
-"""Expert for put_in_hinge (facts §3.3): free and open the lid, drop the fruits in, close the lid."""
+"""Expert for put_in_hinge (facts §3.3): free and open the lid, drop the fruits in, close the lid.
+
+The reference drops every fruit at the box centre, where they pile up above the rim and the
+lid cannot close; here each fruit gets its own quarter of the box (four fit side by side).
+"""
 
 from __future__ import annotations
 
@@ -37,8 +41,11 @@ def solve_hinge(hand: Hand, task: HingeTask) -> None:
         hand.clear_to_floor(task.fruit_on_lid, depth_fraction=FRUIT_DEPTH)
     if task.lid_starts_closed:
         open_lid(hand, task)
-    for fruit in task.goal_objects:
+    size = api.get_obj_size(task.body)
+    quarters = [(sx * size[0] / 4.0, sy * size[1] / 4.0) for sx in (-1, 1) for sy in (-1, 1)]
+    for index, fruit in enumerate(task.goal_objects):
         hand.pick(fruit, FRUIT_DEPTH)
         body = api.get_obj_pos(task.body)
-        hand.place(fruit, (body[0], body[1]), hand.top(task.body), extra=DROP_ABOVE)
+        dx, dy = quarters[index % len(quarters)]
+        hand.place(fruit, (body[0] + dx, body[1] + dy), hand.top(task.body), extra=DROP_ABOVE)
     close_lid(hand, task)

@@ -7,6 +7,8 @@ from nesycr.env.tasks.pick_place import PickPlaceTask
 
 PLACE_ABOVE = 0.03
 """Release height above the box rim, in addition to the cube's own height."""
+STACK_TOLERANCE = 0.004
+"""A cube rests on another when their footprints overlap and its bottom is above the other's."""
 
 
 def slot_offsets(box_size: list[float]) -> tuple[tuple[float, float], ...]:
@@ -19,11 +21,25 @@ def slot_offsets(box_size: list[float]) -> tuple[tuple[float, float], ...]:
     return ((-qx, -qy), (-qx, qy), (qx, -qy), (qx, qy), (0.0, 0.0))
 
 
+def cubes_above(hand: Hand, cube: str, cubes: tuple[str, ...]) -> list[str]:
+    """The cubes stacked on `cube` now, top first, as seen through the API's boxes."""
+    low, high = hand.api.get_obj_bbox(cube)
+    above = []
+    for other in cubes:
+        if other == cube:
+            continue
+        o_low, o_high = hand.api.get_obj_bbox(other)
+        overlaps = all(min(high[i], o_high[i]) - max(low[i], o_low[i]) > STACK_TOLERANCE for i in (0, 1))
+        if overlaps and o_low[2] > low[2] + STACK_TOLERANCE:
+            above.append((o_low[2], other))
+    return [name for _, name in sorted(above, reverse=True)]
+
+
 def solve_pick_place(hand: Hand, task: PickPlaceTask) -> None:
     api = hand.api
     slots = slot_offsets(api.get_obj_size(task.container))
     for index, cube in enumerate(task.goal_objects):
-        for above in task.covering(cube):
+        for above in cubes_above(hand, cube, task.goal_objects):
             hand.clear_to_floor(above)
         hand.pick(cube)
         centre = api.get_obj_pos(task.container)

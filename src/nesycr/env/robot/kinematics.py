@@ -153,7 +153,12 @@ class PandaChain:
         frames = []
         for (offset, r0), qi in zip(self._links, q, strict=True):
             pos = pos + rot @ offset
-            rot = rot @ r0 @ rot_z(float(qi))
+            c, s = math.cos(qi), math.sin(qi)
+            # r0 @ rot_z(q), written out: r0 is a rotation about x.
+            turn = np.array(
+                [[c, -s, 0.0], [r0[1, 1] * s, r0[1, 1] * c, r0[1, 2]], [r0[2, 1] * s, r0[2, 1] * c, r0[2, 2]]]
+            )
+            rot = rot @ turn
             frames.append((pos, rot))
         pos = pos + rot @ np.array([0.0, 0.0, FLANGE_D])
         frames.append((pos, rot))
@@ -169,13 +174,11 @@ class PandaChain:
         """Tool position, rotation and the 6x7 geometric Jacobian (linear rows first)."""
         frames = self.joint_frames(q)
         tool_pos, tool_rot = frames[-1]
-        jac = np.empty((6, 7))
-        for i in range(7):
-            pos, rot = frames[i]
-            axis = rot[:, 2]
-            jac[:3, i] = np.cross(axis, tool_pos - pos)
-            jac[3:, i] = axis
-        return tool_pos, tool_rot, jac
+        axes = np.array([rot[:, 2] for _, rot in frames[:7]])
+        arms = tool_pos - np.array([pos for pos, _ in frames[:7]])
+        # Cross products written out: numpy's `cross` costs more than the rest of the Jacobian.
+        linear = axes[:, [1, 2, 0]] * arms[:, [2, 0, 1]] - axes[:, [2, 0, 1]] * arms[:, [1, 2, 0]]
+        return tool_pos, tool_rot, np.concatenate([linear, axes], axis=1).T
 
     def seeds(self, target_pos: np.ndarray, current: np.ndarray | None) -> list[np.ndarray]:
         """Deterministic starting points: the current pose, then arm shapes turned toward the target."""

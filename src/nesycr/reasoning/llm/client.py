@@ -51,6 +51,10 @@ class ChatClient:
         self._clock = clock
         self._sdk: Any = None
 
+    def check_credentials(self) -> None:
+        """Fail now, not at the first call, when there is no key for a server that needs one."""
+        self.settings.resolve_api_key(self._environ)
+
     def _client(self) -> Any:
         if self._sdk is None:
             try:

@@ -31,6 +31,8 @@ class Endpoint:
         self.cache: ResponseCache | None = None
         if mode is not CacheMode.OFF and settings.cache_dir is not None:
             self.cache = ResponseCache(settings.cache_dir, mode)
+        if mode is not CacheMode.REPLAY:
+            self.client.check_credentials()
         self.mode = settings.first_output_mode
         self.dropped: set[str] = set()
         self.rejections: list[Rejection] = []

@@ -58,6 +58,19 @@ def difference(before: State, after: State) -> str:
     return "\n".join(added + removed) or "(no atom changed)"
 
 
+def _one_line(before: State, after: State) -> str:
+    changes = [f"(+) {a}" for a in sorted(after - before)] + [f"(-) {a}" for a in sorted(before - after)]
+    return "; ".join(changes) or "(no atom changed)"
+
+
+def demonstration_changes(states: Sequence[State]) -> str:
+    """What each step of the whole demonstration changed, one line a step, so a step is seen in its task."""
+    if len(states) < 2:
+        return ""
+    lines = [f"Step {i}: {_one_line(states[i - 1], states[i])}" for i in range(1, len(states))]
+    return "\nWhat each step of the whole demonstration changed, for context:\n" + "\n".join(lines) + "\n"
+
+
 def transition_values(request: TransitionRequest, forms: PromptTemplate) -> dict[str, str]:
     return {
         "predicates": request.predicates.glossary(),
@@ -67,6 +80,7 @@ def transition_values(request: TransitionRequest, forms: PromptTemplate) -> dict
         "before": _state(request.before),
         "after": _state(request.after),
         "difference": difference(request.before, request.after),
+        "demonstration": demonstration_changes(request.demonstration),
         "feedback": _feedback(forms, request.feedback),
     }
 
@@ -144,6 +158,7 @@ def patch_values(request: PatchRequest) -> dict[str, str]:
         "instruction": request.instruction.strip(),
         "objects": _objects(request.objects),
         "embodiment": embodiment_text(request.embodiment),
+        "initial_state": _state(request.states[0]) if request.states else "(not given)",
         "executed": _blocks(request.executed),
         "failing": failing,
         "remaining": _blocks(request.remaining),

@@ -230,7 +230,7 @@ class _Writer:
             return None
         held, near = self.tool.held, self.tool.near
         if held is not None:
-            if _moves(relations, held):
+            if _moves(relations, held) or (_leaves(op, held) and self._destination(index, held)):
                 self._carry(index, op, held, step, letting_go=False)
                 return "carry"
             return self._lift(op, step)
@@ -316,6 +316,7 @@ class _Writer:
             destination = ("InsideOf", overs[0])
         kind, goal = destination
         if self.tool.at == goal:
+            step.lines.append(f'# nothing to move: an earlier step carried "{obj}" to "{goal}"')
             return
         if kind == "InsideOf":
             slot = self.tool.slots.get(goal, 0)
@@ -328,27 +329,33 @@ class _Writer:
         self.tool.at = goal
 
     def _destination(self, index: int, obj: str) -> tuple[str, str] | None:
-        """Where a held object ends up: its first InsideOf/OnTopOf until it is let go, or the one the
-        operator right after the release shows (an object may settle after the keyframe)."""
+        """Where a held object ends up, from here until it is let go, or as the operator right after
+        the release shows it (an object may settle after the keyframe). A container it drops into
+        wins over a rim it touched on the way; otherwise the first support it rests on."""
         fam = self.family
         stop: int | None = None
+        resting: str | None = None
         for position in range(index, len(self.procedure)):
             op = self.procedure[position]
-            for predicate in ("InsideOf", "OnTopOf"):
-                goals = _args(op.add, predicate, first=obj)
-                if goals:
-                    return predicate, goals[0]
+            if position == stop and resting is not None:
+                break
+            into = _args(op.add, "InsideOf", first=obj)
+            if into:
+                return "InsideOf", into[0]
+            onto = _args(op.add, "OnTopOf", first=obj)
+            if onto and resting is None:
+                resting = onto[0]
             if position == stop:
                 break
             if stop is None and (Atom(fam.hold, (obj,)) in op.delete or Atom(fam.free) in op.add):
                 stop = position + 1
-        return None
+        return ("OnTopOf", resting) if resting is not None else None
 
     def _lift(self, op: Operator, step: _Step) -> str | None:
         held = self.tool.held
         if held is None or held in self.handles:
             return None
-        if any(a.predicate in ("OnTopOf", "InsideOf") and a.args[0] == held for a in op.delete):
+        if _leaves(op, held):
             step.lines.append(f'move_parallel("up", {LIFT})')
             self.tool.at = None
             return "lift"
@@ -392,6 +399,11 @@ def _args(atoms: Iterable[Atom], predicate: str, first: str | None = None) -> li
 
 def _moves(relations: Iterable[Atom], obj: str) -> bool:
     return any(a.predicate in PHYSICAL and a.args[0] == obj for a in relations)
+
+
+def _leaves(op: Operator, obj: str) -> bool:
+    """Whether the operator takes `obj` off what it rested on or was inside."""
+    return any(a.predicate in ("OnTopOf", "InsideOf") and a.args[0] == obj for a in op.delete)
 
 
 def _drags(op: Operator, obj: str) -> bool:

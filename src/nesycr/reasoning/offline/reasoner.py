@@ -57,6 +57,8 @@ class OfflineReasoner:
             raise ReasonerError(f"max_depth must be at least 1, got {max_depth}")
         self.max_depth = max_depth
         self._usage: dict[str, StageUsage] = {stage: StageUsage() for stage in STAGES}
+        self._labelling_roles: tuple[tuple[object, ...], Roles] | None = None
+        """Roles of the demonstration being labelled, reused across its transitions."""
 
     def _count(self, stage: str, started: float, failed: bool = False) -> None:
         spent = StageUsage(calls=1, seconds=time.perf_counter() - started, failures=int(failed))
@@ -71,7 +73,11 @@ class OfflineReasoner:
         started = time.perf_counter()
         try:
             demo = request.demonstration or (request.before, request.after)
-            roles = infer_roles(request.objects, [*demo, request.before, request.after], state_changes(demo))
+            key = (request.objects, demo)
+            if self._labelling_roles is None or self._labelling_roles[0] != key:
+                facts = [*demo, request.before, request.after]
+                self._labelling_roles = (key, infer_roles(request.objects, facts, state_changes(demo)))
+            roles = self._labelling_roles[1]
             op = label(request.before, request.after, roles, demo)
             request.predicates.check_all([*op.preconditions, *op.effects])
         except ReasonerError:

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from types import MappingProxyType
 
 from nesycr.reasoning.offline.families import HOLD, NEAR, OPENNESS, PHYSICAL
-from nesycr.symbolic.atoms import Atom, Forall, Literal, State
+from nesycr.symbolic.atoms import Atom, Literal, State
 from nesycr.symbolic.operators import Operator
 
 Change = tuple[frozenset[Atom], frozenset[Atom], frozenset[Atom]]
@@ -77,11 +77,10 @@ class Roles:
 
 
 def _atoms_of(conditions: Iterable[object]) -> list[Atom]:
+    """The ground atoms asserted true: state atoms and positive literals (a negation shows no role)."""
     out: list[Atom] = []
     for c in conditions:
-        if isinstance(c, Forall):
-            out.extend(lit.atom for lit in c.body)
-        elif isinstance(c, Literal):
+        if isinstance(c, Literal) and c.positive:
             out.append(c.atom)
         elif isinstance(c, Atom):
             out.append(c)

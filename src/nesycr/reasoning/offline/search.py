@@ -13,7 +13,7 @@ from collections.abc import Callable, Iterable, Mapping, Sequence
 from nesycr.reasoning.offline.naming import action_name
 from nesycr.reasoning.offline.roles import Roles
 from nesycr.symbolic.atoms import Literal, State
-from nesycr.symbolic.execution import Typing, apply_effects, unmet_preconditions
+from nesycr.symbolic.execution import UNIVERSAL_TYPES, Typing, apply_effects, unmet_preconditions
 from nesycr.symbolic.operators import Operator, Schema
 
 
@@ -50,6 +50,51 @@ def holds(literals: Iterable[Literal], state: State) -> bool:
     return all((lit.atom in state) == lit.positive for lit in literals)
 
 
+class Check:
+    """An operator's preconditions compiled for repeated checks against many states.
+
+    A `forall` over `thing` whose body is one negative literal holds exactly when no atom
+    of the state matches the body with the variable as a wildcard (every object in a state
+    atom is in the universe), so it is checked by scanning the state's atoms of that
+    predicate instead of expanding over every object. Anything else falls back to
+    `unmet_preconditions`.
+    """
+
+    __slots__ = ("fallback", "negative", "operator", "patterns", "positive")
+
+    def __init__(self, operator: Operator) -> None:
+        self.operator = operator
+        self.positive = operator.positive_preconditions
+        self.negative = operator.negative_preconditions
+        patterns: list[tuple[str, tuple[str | None, ...]]] = []
+        fallback = False
+        for c in operator.quantified_preconditions:
+            body = c.body
+            if c.type_name in UNIVERSAL_TYPES and len(body) == 1 and not body[0].positive:
+                args = tuple(None if a == c.variable else a for a in body[0].atom.args)
+                patterns.append((body[0].atom.predicate, args))
+            else:
+                fallback = True
+        self.patterns = tuple(patterns)
+        self.fallback = fallback
+
+    def holds(self, state: State, index: Mapping[str, list[tuple[str, ...]]], typing: Typing) -> bool:
+        if not self.positive <= state or not self.negative.isdisjoint(state):
+            return False
+        for predicate, pattern in self.patterns:
+            for args in index.get(predicate, ()):
+                if all(p is None or p == a for p, a in zip(pattern, args, strict=False)):
+                    return False
+        return not (self.fallback and unmet_preconditions(state, self.operator, typing))
+
+
+def index_state(state: State) -> dict[str, list[tuple[str, ...]]]:
+    out: dict[str, list[tuple[str, ...]]] = {}
+    for atom in state:
+        out.setdefault(atom.predicate, []).append(atom.args)
+    return out
+
+
 def breadth_first(
     start: State,
     goal: Sequence[Literal],
@@ -59,20 +104,25 @@ def breadth_first(
     accept: Callable[[State, tuple[Operator, ...]], bool] = lambda _s, _p: True,
     max_states: int = 20000,
 ) -> tuple[Operator, ...] | None:
-    """The first shortest sequence reaching a state where `goal` holds and `accept` agrees."""
+    """The first shortest sequence reaching a state where `goal` holds and `accept` agrees.
+
+    Gives up (None) past `max_states` distinct states, which bounds the work per request.
+    """
+    checks = [Check(op) for op in actions]
     frontier: list[tuple[State, tuple[Operator, ...]]] = [(start, ())]
     seen = {start}
     for _ in range(max_depth):
         following: list[tuple[State, tuple[Operator, ...]]] = []
         for state, path in frontier:
-            for op in actions:
-                if unmet_preconditions(state, op, typing):
+            index = index_state(state)
+            for check in checks:
+                if not check.holds(state, index, typing):
                     continue
-                successor = apply_effects(state, op)
+                successor = apply_effects(state, check.operator)
                 if successor in seen:
                     continue
                 seen.add(successor)
-                extended = (*path, op)
+                extended = (*path, check.operator)
                 if holds(goal, successor) and accept(successor, extended):
                     return extended
                 following.append((successor, extended))
