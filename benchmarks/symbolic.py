@@ -26,8 +26,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from nesycr.symbolic import Operator, rollout, unmet_preconditions
-from nesycr.symbolic.pddl_io import Domain, Problem, read_domain, read_problem
+from nesycr.symbolic import Domain, Operator, Problem, read_domain, read_problem, rollout, unmet_preconditions
 
 IPC = "pypddl_datasets.generators.classical.ipc"
 TARGET = 50.0

@@ -91,3 +91,21 @@ def test_adaptation_counts_a_patch_that_does_not_apply_and_tells_the_reasoner() 
     assert [s.applied for s in result.trace] == [False, False, True]
     assert result.trace[0].verdict.startswith("patch error: the SEARCH side (X) does not occur")
     assert len(reasoner.seen[2].history) == 2 and "patch error" in reasoner.seen[2].history[1].verdict
+
+
+class UnknownType(OfflineReasoner):
+    """Inserts an action quantified over a type nobody declared."""
+
+    def propose_patch(self, request: PatchRequest) -> Patch:
+        odd = "Odd\n- Preconditions:\n\t(forall (?b - block) (not (OnTopOf ?b red_cube)))\n- Effects:\n\t(GripperOpen)"
+        return Patch("", odd)
+
+
+def test_a_patch_the_symbolic_tool_cannot_check_is_refused_and_counted() -> None:
+    p = problem(pick_place_demo(), [*PICK_FACTS, "(OnTopOf red_cube floor)", "(OnTopOf blue_cube red_cube)"])
+    reasoner = UnknownType()
+    model = build_world_model(p.demo_states, p.demo_objects, p.instruction, reasoner)
+    result = adapt(model, p.target_state, p.target_objects, p.embodiment, reasoner, budget=2)
+    assert not result.converged and result.exhausted and result.errors == 2
+    assert result.trace[0].verdict.startswith("symbolic error: forall over unknown type 'block'")
+    assert result.procedure == model.operators

@@ -61,8 +61,7 @@ def test_pick_and_place_into_a_box_spreads_the_cubes(embodiment: Embodiment) -> 
     for target in (first, second):
         assert box[0][0] < target[0] < box[1][0] and box[0][1] < target[1] < box[1][1]
     assert first[:2] != second[:2]
-    hold = 0.015 if embodiment is G else 0.03
-    assert first[2] == pytest.approx(box[1][2] + 0.03 + hold)
+    assert first[2] == pytest.approx(box[1][2] + 0.03 + 0.03)
 
 
 @BOTH

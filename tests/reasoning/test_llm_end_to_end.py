@@ -1,11 +1,11 @@
 """A whole benchmark episode in the simulator with the VLM reasoner, then replayed offline.
 
-`nesycr run --reasoner llm` is run through the real CLI against the fake model, then again
-with `--replay` and the server stopped; the same is checked on `execute_episode` directly,
-where the results can be compared field by field. The fake model behind a local HTTP server answers every stage (labels, goal, target state,
-patches, code) from the request's own content, so the episode depends on what the prompts
-carry and on the answers being parsed into the pipeline's types, not on exact ids. The
-same episode then runs again in replay mode with the server stopped.
+`nesycr run --reasoner llm` goes through the real CLI against a fake model, then again with
+`--replay` and the server stopped; the same is checked on `execute_episode` directly, where
+results compare field by field. The fake model behind a local HTTP server answers every
+stage (labels, goal, target state, patches, code) from the request's own content, so the
+episode depends on what the prompts carry and on the answers being parsed into the
+pipeline's types, not on exact ids.
 """
 
 from __future__ import annotations
@@ -33,6 +33,7 @@ def job(options: dict[str, Any], config: str = "obst_low") -> EpisodeJob:
     return EpisodeJob(config_name=config, episode=episode, seed=0, reasoner="llm", reasoner_options=options)
 
 
+@pytest.mark.slow
 def test_an_episode_succeeds_through_the_vlm_reasoner_and_replays_with_the_server_stopped(tmp_path: Path) -> None:
     cache = tmp_path / "llm-cache"
     common = {"model": "fake-vlm", "cache_dir": str(cache), "reference_states": "show", "output_mode": "auto"}
@@ -131,6 +132,6 @@ def test_nesycr_run_replay_on_an_empty_cache_fails_fast_and_clearly(tmp_path: Pa
     ]
     result = CliRunner().invoke(app, args)
     assert result.exit_code != 0
-    assert "ReplayMissError" in result.output and "no recorded answer for stage 'label_transition'" in " ".join(
-        result.output.split()
-    )
+    output = " ".join(result.output.split())
+    assert "replay: no recorded answer for stage 'label_transition'" in output
+    assert "Record it again with cache mode 'read-write'" in output

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -116,6 +117,28 @@ def test_a_body_without_choices_is_retried(server: HTTPServer, fake: FakeVLM) ->
 
     fake.queue(lambda body, request: Response('{"id": "x"}', content_type="application/json"), LABEL)
     assert reasoner_for(settings_for(server)).label_transition(transition_request()).name == "GraspRedCube"
+
+
+def test_content_sent_as_a_list_of_parts_is_read(server: HTTPServer, fake: FakeVLM) -> None:
+    from werkzeug import Response
+
+    body = {
+        "id": "x",
+        "object": "chat.completion",
+        "created": 0,
+        "model": "fake-vlm",
+        "choices": [
+            {
+                "index": 0,
+                "message": {"role": "assistant", "content": [{"type": "text", "text": LABEL}]},
+                "finish_reason": "stop",
+            }
+        ],
+    }
+    fake.queue(lambda b, request: Response(json.dumps(body), content_type="application/json"))
+    reasoner = reasoner_for(settings_for(server))
+    assert reasoner.label_transition(transition_request()).name == "GraspRedCube"
+    assert reasoner.usage()["label_transition"].input_tokens == 0
 
 
 def test_a_server_rejecting_json_schema_falls_back_to_json_object_for_the_session(

@@ -92,6 +92,17 @@ def test_every_placeholder_is_filled_by_its_stage() -> None:
     assert "effects do not match" in book["label_transition"].render("user", rendered["label_transition"])
 
 
+def test_the_demonstration_context_of_a_label_can_be_left_out() -> None:
+    from llm_testkit import AFTER, BEFORE
+
+    forms = PromptBook()[COMMON]
+    request = transition_request(demonstration=(BEFORE, AFTER, BEFORE))
+    shown = stages.transition_values(request, forms)["demonstration"]
+    assert "Step 1: (+) (GripperClosed); (+) (GripperHolding red_cube); (-) (GripperOpen)" in shown
+    assert "Step 2:" in shown
+    assert stages.transition_values(request, forms, context=False)["demonstration"] == ""
+
+
 def test_a_missing_value_or_section_is_an_error() -> None:
     template = parse_template("t", "<!-- system -->\nHello {{name}}\n<!-- user -->\nx")
     assert template.render("system", {"name": "you"}) == "Hello you"

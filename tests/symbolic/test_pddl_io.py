@@ -12,14 +12,18 @@ from planning_tools import tools_or_skip, validate_with_val
 from symbolic_strategies import operators
 
 from nesycr.errors import ParseError, SymbolicError
-from nesycr.symbolic import Atom, Forall, Literal, Operator, rollout
-from nesycr.symbolic.pddl_io import (
+from nesycr.symbolic import (
+    Atom,
+    Forall,
+    Literal,
+    Operator,
     PlanStep,
     ground_plan,
     operator_to_pddl_action,
     parse_plan,
     read_domain,
     read_problem,
+    rollout,
     write_domain,
     write_problem,
 )

@@ -7,6 +7,7 @@ so a crash never removes an episode from the metrics.
 
 from __future__ import annotations
 
+import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -65,10 +66,17 @@ def sides(job: EpisodeJob) -> tuple[ConfigFile, EpisodeConfig, ScenarioSide, Sce
     return config, episode, source, target
 
 
-def demonstration_for(job: EpisodeJob, side: ScenarioSide, *, with_images: bool) -> tuple[Demonstration, bool]:
-    """The source demonstration from the job's cache, or recorded now (and cached); True if recorded."""
+def demonstration_for(
+    job: EpisodeJob, side: ScenarioSide, *, with_images: bool, scratch: Path
+) -> tuple[Demonstration, bool]:
+    """The source demonstration from the job's cache, or recorded now (and cached); True if recorded.
+
+    Without a cache folder, a demonstration that needs its views is recorded into `scratch`,
+    which must outlive the episode's use of the images.
+    """
     if job.demo_dir is None:
-        return record_demonstration(side, config_name=job.config_name), True
+        frames_dir = scratch / "demonstration" if with_images else None
+        return record_demonstration(side, frames_dir=frames_dir, config_name=job.config_name), True
     folder = Path(job.demo_dir) / job.config_name / f"episode_{job.episode_id}_seed_{job.seed}"
     if (folder / "manifest.json").exists():
         demo = load(folder)
@@ -96,6 +104,11 @@ def _render(world: World) -> dict[str, bytes]:
 
 def execute_episode(job: EpisodeJob, *, limits: Limits | None = None, render: bool = False) -> EpisodeRun:
     """Run one episode; never raises for a failure inside the episode (it is in `run.errors`)."""
+    with tempfile.TemporaryDirectory(prefix="nesycr-episode-") as scratch:
+        return _execute_episode(job, limits, render, Path(scratch))
+
+
+def _execute_episode(job: EpisodeJob, limits: Limits | None, render: bool, scratch: Path) -> EpisodeRun:
     started = time.perf_counter()
     clock = Stopwatch()
     run = EpisodeRun(job)
@@ -110,7 +123,7 @@ def execute_episode(job: EpisodeJob, *, limits: Limits | None = None, render: bo
 
     try:
         with clock.measure("simulation"):
-            run.demonstration, _ = demonstration_for(job, source, with_images=with_images)
+            run.demonstration, _ = demonstration_for(job, source, with_images=with_images, scratch=scratch)
         if not run.demonstration.result.success:
             run.errors.append(
                 ErrorRecord(
@@ -217,6 +230,8 @@ def execute_episode(job: EpisodeJob, *, limits: Limits | None = None, render: bo
                 seconds=u.seconds,
                 reasks=u.reasks,
                 failures=u.failures,
+                cached=u.cached,
+                retries=u.retries,
             )
             for stage, u in usage.items()
         },

@@ -47,6 +47,8 @@ class StageUsageRecord(BaseModel):
     seconds: float = 0.0
     reasks: int = 0
     failures: int = 0
+    cached: int = 0
+    retries: int = 0
 
 
 class EpisodeResult(BaseModel):

@@ -34,6 +34,8 @@ def bench_command(
     reasoner: Annotated[str, typer.Option(help="offline or llm.")] = "offline",
     model: Annotated[str | None, typer.Option(help="Model name for --reasoner llm.")] = None,
     base_url: Annotated[str | None, typer.Option(help="OpenAI-compatible endpoint for --reasoner llm.")] = None,
+    cache_dir: Annotated[Path | None, typer.Option(help="LLM response cache folder.")] = None,
+    replay: Annotated[bool, typer.Option(help="Answer LLM calls from the cache only; fail on a miss.")] = False,
     demo_dir: Annotated[
         Path | None, typer.Option(help="Cache of source demonstrations (default: <out>/demos).")
     ] = None,
@@ -46,7 +48,11 @@ def bench_command(
     console = Console()
     if grid == (configs is not None):
         raise typer.BadParameter("give exactly one of --configs FOLDER and --grid")
-    options = {k: v for k, v in (("model", model), ("base_url", base_url)) if v is not None}
+    options: dict[str, str] = {k: v for k, v in (("model", model), ("base_url", base_url)) if v is not None}
+    if cache_dir is not None:
+        options["cache_dir"] = str(cache_dir)
+    if replay:
+        options["cache_mode"] = "replay"
     try:
         files = load_configs(configs, grid_seed=grid_seed)
         jobs = plan_jobs(

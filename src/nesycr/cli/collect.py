@@ -38,8 +38,7 @@ def parse_selection(text: str) -> list[tuple[int, int | None]]:
                 stop = start + 1
         except ValueError:
             raise ConfigError(
-                f"--episodes {text!r}: {item!r} is neither an episode id nor a range; "
-                "write e.g. 3, 0:5, 2: or 1,4,7:9"
+                f"--episodes {text!r}: {item!r} is neither an episode id nor a range; write e.g. 3, 0:5, 2: or 1,4,7:9"
             ) from None
         if start < 0 or (stop is not None and stop <= start):
             raise ConfigError(f"--episodes {text!r}: the range {item!r} is empty or negative")
@@ -68,9 +67,9 @@ def load_configs(path: Path | None, grid: bool, grid_seed: int) -> tuple[ConfigF
     if grid == (path is not None):
         raise ConfigError("give either a config file (or folder of them) or --grid, not both and not neither")
     if path is None:
-        from nesycr.bench.grid import grid_config_files
+        from nesycr.bench.grid import generate_grid
 
-        return grid_config_files(seed=grid_seed)
+        return generate_grid(seed=grid_seed)
     return load_config_dir(path) if path.is_dir() else (load_config_file(path),)
 
 
@@ -97,9 +96,7 @@ def collect_command(
     config: Annotated[
         Path | None, typer.Argument(help="A config file ({axis}_{density}.json) or a folder of them.")
     ] = None,
-    grid: Annotated[
-        bool, typer.Option("--grid", help="Record our generated grid instead of a file.")
-    ] = False,
+    grid: Annotated[bool, typer.Option("--grid", help="Record our generated grid instead of a file.")] = False,
     grid_seed: Annotated[int, typer.Option(help="Seed of the generated grid (with --grid).")] = 0,
     episodes: Annotated[
         str | None, typer.Option(help="Episode ids to record: 3, 0:5, 2: or 1,4,7:9 (default: all).")
@@ -108,9 +105,7 @@ def collect_command(
     seed: Annotated[int, typer.Option(help="Scenario seed (the paper's benchmark uses 0 and 1).")] = 0,
     out: Annotated[Path, typer.Option(help="Folder for the demonstrations.")] = Path("demos"),
     images: Annotated[bool, typer.Option("--images/--no-images", help="Render the three views.")] = True,
-    overwrite: Annotated[
-        bool, typer.Option(help="Re-record folders that already hold a demonstration.")
-    ] = False,
+    overwrite: Annotated[bool, typer.Option(help="Re-record folders that already hold a demonstration.")] = False,
 ) -> None:
     """Record scripted-expert demonstrations (keyframes, states, views) into OUT."""
     from nesycr.env.demonstration import record_demonstration, save
@@ -135,9 +130,7 @@ def collect_command(
                 progress.advance(bar)
                 continue
             scenario = config_file.scenario(episode.episode_id, which, seed)
-            demo = record_demonstration(
-                scenario, frames_dir=folder if images else None, config_name=config_file.name
-            )
+            demo = record_demonstration(scenario, frames_dir=folder if images else None, config_name=config_file.name)
             save(demo, folder)
             recorded += 1
             if not demo.result.success:

@@ -13,12 +13,8 @@ from nesycr.errors import NesycrError
 
 def report_command(
     runs: Annotated[list[Path], typer.Argument(help="Run folders written by `nesycr bench`.")],
-    out: Annotated[Path, typer.Option(help="Folder for report.md, report.csv and the plots.")] = Path(
-        "runs/report"
-    ),
-    label: Annotated[
-        list[str] | None, typer.Option(help="A label per run, in order (default: folder names).")
-    ] = None,
+    out: Annotated[Path, typer.Option(help="Folder for report.md, report.csv and the plots.")] = Path("runs/report"),
+    label: Annotated[list[str] | None, typer.Option(help="A label per run, in order (default: folder names).")] = None,
 ) -> None:
     """Write the paper-layout SR/GC/PD table (Markdown, CSV) and plots for the given runs."""
     from nesycr.bench.report import load_run, write_report

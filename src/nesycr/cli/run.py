@@ -14,8 +14,16 @@ from rich.table import Table
 from nesycr.errors import NesycrError
 
 
-def _job(config: Path | None, episode: int | None, seed: int, method: str, reasoner: str,
-         options: dict[str, Any], out: Path, demo_dir: Path | None) -> Any:
+def _job(
+    config: Path | None,
+    episode: int | None,
+    seed: int,
+    method: str,
+    reasoner: str,
+    options: dict[str, Any],
+    out: Path,
+    demo_dir: Path | None,
+) -> Any:
     from nesycr.bench.defaults import DEFAULT_CONFIG_NAME, DEFAULT_EPISODE
     from nesycr.bench.jobs import EpisodeJob
     from nesycr.env.config import load_config_file
@@ -52,12 +60,16 @@ def show(console: Console, run: Any) -> None:
     if demo is not None:
         console.rule("[bold]Demonstration")
         console.print(f"instruction: {demo.instruction}")
-        console.print(f"source robot: {demo.embodiment.value}; {len(demo.keyframes)} keyframes; "
-                      f"expert {'succeeded' if demo.result.success else 'FAILED'}")
+        console.print(
+            f"source robot: {demo.embodiment.value}; {len(demo.keyframes)} keyframes; "
+            f"expert {'succeeded' if demo.result.success else 'FAILED'}"
+        )
     if spec is not None:
         console.rule("[bold]Counterfactual adaptation")
-        console.print(f"target robot: {spec.embodiment.value}; budget {spec.budget_used}/{spec.budget}; "
-                      f"{'converged' if spec.converged else 'did NOT converge'}")
+        console.print(
+            f"target robot: {spec.embodiment.value}; budget {spec.budget_used}/{spec.budget}; "
+            f"{'converged' if spec.converged else 'did NOT converge'}"
+        )
         for step in spec.trace:
             where = f"action {step.failing_index} {step.failing}" if step.failing is not None else "goal"
             console.print(f"[bold]#{step.iteration}[/] inconsistent at {where}")
@@ -73,15 +85,15 @@ def show(console: Console, run: Any) -> None:
             console.print(f"    verdict: {step.verdict}")
         console.rule("[bold]Procedure: demonstrated → adapted")
         demonstrated = [op.name for op in getattr(spec, "demonstrated", ())]
-        console.print(_procedure_diff(demonstrated, [op.name for op in spec.procedure]), markup=False,
-                      highlight=False)
+        console.print(_procedure_diff(demonstrated, [op.name for op in spec.procedure]), markup=False, highlight=False)
     if run.program is not None:
         console.rule("[bold]Program")
         console.print(Syntax(run.program.source, "python", line_numbers=True, word_wrap=True))
     console.rule("[bold]Outcome")
     if run.outcome is not None:
-        console.print(f"policy: {run.outcome.status} ({len(run.outcome.api_calls)} API calls) "
-                      f"{run.outcome.message}", markup=False)
+        console.print(
+            f"policy: {run.outcome.status} ({len(run.outcome.api_calls)} API calls) {run.outcome.message}", markup=False
+        )
     for err in run.errors:
         console.print(f"[red]error[/] in {err.stage}: {err.kind}: {err.message}", highlight=False)
     result = run.result
@@ -92,11 +104,15 @@ def show(console: Console, run: Any) -> None:
     from nesycr.bench.metrics import normalised_edit_distance
 
     pd = normalised_edit_distance(result.goal_sequence, result.demo_goal_sequence or result.goal_label)
-    console.print(f"SR {int(result.success)}  GC {result.goal_condition:.2f}  "
-                  f"PD {pd:.2f}   achieved: {' → '.join(result.goal_sequence) or '-'}")
+    console.print(
+        f"SR {int(result.success)}  GC {result.goal_condition:.2f}  "
+        f"PD {pd:.2f}   achieved: {' → '.join(result.goal_sequence) or '-'}"
+    )
     t = result.timings
-    console.print(f"time: reasoner {t.get('reasoner', 0):.2f}s, symbolic {t.get('symbolic', 0):.3f}s, "
-                  f"simulation {t.get('simulation', 0):.2f}s, total {t.get('total', 0):.2f}s")
+    console.print(
+        f"time: reasoner {t.get('reasoner', 0):.2f}s, symbolic {t.get('symbolic', 0):.3f}s, "
+        f"simulation {t.get('simulation', 0):.2f}s, total {t.get('total', 0):.2f}s"
+    )
 
 
 def run_command(
@@ -133,8 +149,9 @@ def run_command(
         console.print(f"[red]error:[/] {exc}")
         raise typer.Exit(2) from exc
     show(console, run)
-    console.print(f"written to {out}/: specification.json, program.py, result.json, outcome.json, "
-                  "before_*.png, after_*.png")
+    console.print(
+        f"written to {out}/: specification.json, program.py, result.json, outcome.json, before_*.png, after_*.png"
+    )
     if run.result is None or not run.result.success:
         raise typer.Exit(1)
 

@@ -66,6 +66,14 @@ class AdaptationResult:
         return not self.converged and self.used >= self.budget
 
 
+def _kind(error: Exception) -> str:
+    if isinstance(error, ReasonerError):
+        return "reasoner error"
+    if isinstance(error, PatchError):
+        return "patch error"
+    return "symbolic error"
+
+
 def describe(result: Rollout) -> str:
     if result.failed is not None:
         return f"now fails at action {result.failed_index} ({result.failed.name})"
@@ -120,8 +128,7 @@ def adapt(
             patched = apply_patch(procedure, patch, anchor, world_model.predicates).procedure
             following = rollout(target_state, patched, goal, typing)
         except (ReasonerError, PatchError, SymbolicError) as exc:
-            kind = "reasoner error" if isinstance(exc, ReasonerError) else "patch error"
-            verdict = f"{kind}: {exc}"
+            verdict = f"{_kind(exc)}: {exc}"
         else:
             verdict = f"{APPLIED}; {describe(following)}"
             procedure, current = patched, following

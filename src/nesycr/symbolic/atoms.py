@@ -22,17 +22,19 @@ def is_variable(term: str) -> bool:
 
 
 def check_name(name: str, what: str) -> str:
+    """`name` unchanged if it prints and parses back as one token; `what` names it in the error."""
     if not isinstance(name, str) or not _NAME.match(name):
         raise SymbolicError(
-            f"invalid {what} {name!r}: use letters, digits, '_', '-' or '.', starting with a letter"
+            f"invalid {what} {name!r}: use letters, digits, '_', '-' or '.', starting with a letter or '_'"
         )
     return name
 
 
 def check_term(term: str) -> str:
+    """`term` unchanged if it is an object name or a `?variable`, the two things an atom may hold."""
     if isinstance(term, str) and (_NAME.match(term) or _VARIABLE.match(term)):
         return term
-    raise SymbolicError(f"invalid argument {term!r}: an object name or a variable such as ?x")
+    raise SymbolicError(f"invalid argument {term!r}: write an object name or a variable such as ?x")
 
 
 @dataclass(frozen=True, order=True, slots=True)
@@ -45,6 +47,9 @@ class Atom:
 
     def __post_init__(self) -> None:
         check_name(self.predicate, "predicate name")
+        if isinstance(self.args, str):
+            # tuple("ab") would silently become two arguments, 'a' and 'b'.
+            raise SymbolicError(f"arguments of {self.predicate} are a tuple of names, got the string {self.args!r}")
         args = tuple(self.args)
         for arg in args:
             check_term(arg)
@@ -83,6 +88,8 @@ class Literal:
     def __post_init__(self) -> None:
         if not isinstance(self.atom, Atom):
             raise SymbolicError(f"a literal wraps an Atom, got {self.atom!r}")
+        if not isinstance(self.positive, bool):
+            raise SymbolicError(f"the sign of literal {self.atom} is True or False, got {self.positive!r}")
         object.__setattr__(self, "_hash", hash((self.atom, self.positive)))
 
     def __hash__(self) -> int:
@@ -159,6 +166,11 @@ class Forall:
 
 Condition = Literal | Forall
 State = frozenset[Atom]
+
+
+def condition_literals(condition: Condition) -> tuple[Literal, ...]:
+    """The literals written in a condition (a forall's body, unexpanded), for checks that visit every atom."""
+    return condition.body if isinstance(condition, Forall) else (condition,)
 
 
 def state_of(atoms: Iterable[Atom]) -> State:

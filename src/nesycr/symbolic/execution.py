@@ -6,6 +6,8 @@ from collections.abc import Iterable, Mapping, Sequence
 from collections.abc import Set as AbstractSet
 from dataclasses import dataclass, field
 from functools import cached_property
+from types import MappingProxyType
+from typing import cast
 
 from nesycr.errors import SymbolicError
 from nesycr.symbolic.atoms import Atom, Condition, Forall, Literal, State, objects_of
@@ -26,9 +28,15 @@ class Typing:
     types: Mapping[str, frozenset[str]] = field(default_factory=dict)
     objects: frozenset[str] = frozenset()
 
+    def __post_init__(self) -> None:
+        # Copied and frozen, so that a caller changing its own dict or sets later cannot change this typing.
+        object.__setattr__(self, "types", MappingProxyType({t: frozenset(m) for t, m in self.types.items()}))
+        object.__setattr__(self, "objects", frozenset(self.objects))
+
     def members(self, type_name: str, universe: frozenset[str]) -> frozenset[str]:
+        """The objects of `type_name` within `universe`; an undeclared type is an error, never empty."""
         if type_name in self.types:
-            return frozenset(self.types[type_name]) & universe
+            return self.types[type_name] & universe
         if type_name in UNIVERSAL_TYPES:
             return universe
         known = ", ".join(sorted({*self.types, *UNIVERSAL_TYPES}))
@@ -47,7 +55,7 @@ def ground_conditions(
     """The conditions as ground literals, each forall expanded over the current universe."""
     conditions = tuple(conditions)
     if not any(isinstance(c, Forall) for c in conditions):
-        return conditions  # type: ignore[return-value]
+        return cast(tuple[Literal, ...], conditions)
     universe = objects_of(state) | typing.objects | frozenset(extra_objects)
     out: list[Literal] = []
     for c in conditions:
@@ -70,15 +78,20 @@ def violations(
     return tuple(dict.fromkeys(failing))
 
 
+def _holds_without_grounding(state: AbstractSet[Atom], operator: Operator) -> bool:
+    """The fast path: an operator with no forall holds by two set operations, no literal list built."""
+    return (
+        not operator.quantified_preconditions
+        and operator.positive_preconditions <= state
+        and operator.negative_preconditions.isdisjoint(state)
+    )
+
+
 def unmet_preconditions(
     state: State, operator: Operator, typing: Typing = DEFAULT_TYPING
 ) -> tuple[Literal, ...]:
     """pre(a) \\ s of Algorithm 1, with negative literals and foralls."""
-    if (
-        not operator.quantified_preconditions
-        and operator.positive_preconditions <= state
-        and operator.negative_preconditions.isdisjoint(state)
-    ):
+    if _holds_without_grounding(state, operator):
         return ()
     return violations(state, operator.preconditions, typing, operator.objects)
 
@@ -106,11 +119,18 @@ class Verification:
     state: State | None
     violated: tuple[Literal, ...] = ()
 
+    def __post_init__(self) -> None:
+        if self.passed and (self.state is None or self.violated):
+            raise SymbolicError("a passed verification has a successor state and no violated literals")
+        if not self.passed and (self.state is not None or not self.violated):
+            raise SymbolicError("a failed verification has no successor state and at least one violated literal")
+
     def __bool__(self) -> bool:
         return self.passed
 
 
 def verify(state: State, operator: Operator, typing: Typing = DEFAULT_TYPING) -> Verification:
+    """SYMBOLICVERIFY of Algorithm 1: `execute`'s answer as one value that is truthy on PASS."""
     successor, violated = execute(state, operator, typing)
     if successor is None:
         return Verification(False, None, violated)
@@ -132,6 +152,14 @@ class Rollout:
     goal: tuple[Condition, ...]
     unmet_goal: tuple[Literal, ...]
     reached: State
+
+    def __post_init__(self) -> None:
+        if self.failed_index is not None and not 0 <= self.failed_index < len(self.procedure):
+            raise SymbolicError(
+                f"rollout failed_index {self.failed_index} is outside its {len(self.procedure)}-action procedure"
+            )
+        if (self.failed_index is None) != (not self.violated):
+            raise SymbolicError("a rollout names violated literals exactly when an action failed (failed_index)")
 
     @cached_property
     def states(self) -> tuple[State, ...]:
@@ -166,11 +194,13 @@ class Rollout:
 
     @property
     def goal_satisfied(self) -> bool:
+        """The goal holds in the state reached and every action ran: a goal met halfway does not count."""
         return self.valid and not self.unmet_goal
 
     @property
     def success(self) -> bool:
-        return self.valid and self.goal_satisfied
+        """Every action ran and the goal holds (the same as `goal_satisfied`, kept for readability)."""
+        return self.goal_satisfied
 
 
 def rollout(
@@ -190,11 +220,7 @@ def rollout(
     failed_index: int | None = None
     violated: tuple[Literal, ...] = ()
     for i, op in enumerate(procedure):
-        if (
-            op.quantified_preconditions
-            or not op.positive_preconditions <= current
-            or not op.negative_preconditions.isdisjoint(current)
-        ):
+        if not _holds_without_grounding(current, op):
             violated = violations(current, op.preconditions, typing, op.objects)
             if violated:
                 failed_index = i

@@ -12,18 +12,15 @@ from dataclasses import dataclass, field
 from functools import cached_property
 
 from nesycr.errors import SymbolicError
-from nesycr.symbolic.atoms import Atom, Condition, Forall, Literal, check_name, is_variable
+from nesycr.symbolic.atoms import Atom, Condition, Forall, Literal, check_name, condition_literals, is_variable
 
 
 def _free_variables(conditions: Iterable[Condition], effects: Iterable[Literal]) -> set[str]:
+    """Variables not bound by a forall: an operator must have none, a schema only its parameters."""
     names: set[str] = set()
-    for c in conditions:
-        if isinstance(c, Forall):
-            names.update(a for lit in c.body for a in lit.atom.args if is_variable(a) and a != c.variable)
-        else:
-            names.update(a for a in c.atom.args if is_variable(a))
-    for e in effects:
-        names.update(a for a in e.atom.args if is_variable(a))
+    for c in (*conditions, *effects):
+        bound = c.variable if isinstance(c, Forall) else None
+        names.update(a for lit in condition_literals(c) for a in lit.atom.args if is_variable(a) and a != bound)
     return names
 
 
@@ -88,12 +85,13 @@ class Operator:
     @cached_property
     def objects(self) -> frozenset[str]:
         """Objects named anywhere in the operator (forall variables aside)."""
-        names: set[str] = set()
-        for c in self.preconditions:
-            lits = c.body if isinstance(c, Forall) else (c,)
-            names.update(a for lit in lits for a in lit.atom.args if not is_variable(a))
-        names.update(a for e in self.effects for a in e.atom.args)
-        return frozenset(names)
+        return frozenset(
+            a
+            for c in (*self.preconditions, *self.effects)
+            for lit in condition_literals(c)
+            for a in lit.atom.args
+            if not is_variable(a)
+        )
 
     def __str__(self) -> str:
         return self.name
@@ -101,6 +99,8 @@ class Operator:
 
 @dataclass(frozen=True, slots=True)
 class Parameter:
+    """A schema's typed variable; the default type `thing` ranges over every object."""
+
     name: str
     type_name: str = "thing"
 
@@ -165,6 +165,7 @@ class Schema:
         )
 
     def ground_name(self, values: Sequence[str]) -> str:
+        """`Schema_arg_...`: distinct for distinct bindings, and a valid operator name."""
         return "_".join((self.name, *values)) if values else self.name
 
     def groundings(

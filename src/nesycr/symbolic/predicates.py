@@ -13,11 +13,13 @@ from dataclasses import dataclass
 from types import MappingProxyType
 
 from nesycr.errors import ArityError, SymbolicError, UnknownPredicateError
-from nesycr.symbolic.atoms import Atom, Condition, Forall, Literal, check_name
+from nesycr.symbolic.atoms import Atom, Condition, Forall, Literal, check_name, condition_literals
 
 
 @dataclass(frozen=True, slots=True)
 class Predicate:
+    """A predicate's name and arity, plus the definition a prompt shows so a reasoner uses it as meant."""
+
     name: str
     arity: int
     definition: str
@@ -25,15 +27,17 @@ class Predicate:
 
     def __post_init__(self) -> None:
         check_name(self.name, "predicate name")
-        if self.arity < 0:
-            raise SymbolicError(f"predicate {self.name} has negative arity {self.arity}")
+        if not isinstance(self.arity, int) or isinstance(self.arity, bool) or self.arity < 0:
+            raise SymbolicError(f"predicate {self.name}: arity is a whole number 0 or more, got {self.arity!r}")
 
     @property
     def signature(self) -> str:
-        params = " ".join(f"?{v}" for v in "abcdefgh"[: self.arity]) if self.arity > 1 else (
-            "?x" if self.arity == 1 else ""
-        )
-        return f"({self.name}{' ' + params if params else ''})"
+        """`(Name ?x)` for one argument, `(Name ?a ?b ...)` for more: the form the glossary shows."""
+        if self.arity == 1:
+            params = ["?x"]
+        else:
+            params = [f"?{chr(ord('a') + i)}" if i < 26 else f"?a{i}" for i in range(self.arity)]
+        return f"({' '.join((self.name, *params))})"
 
 
 class PredicateSet:
@@ -45,7 +49,10 @@ class PredicateSet:
         by_name: dict[str, Predicate] = {}
         for p in predicates:
             if p.name in by_name and by_name[p.name] != p:
-                raise SymbolicError(f"predicate {p.name} is defined twice with different arity or meaning")
+                raise SymbolicError(
+                    f"predicate {p.name} is defined twice with different arity or meaning "
+                    f"({by_name[p.name]!r} and {p!r}); keep one definition or rename one"
+                )
             by_name[p.name] = p
         self._by_name: Mapping[str, Predicate] = MappingProxyType(by_name)
 
@@ -92,12 +99,12 @@ class PredicateSet:
         return atom
 
     def check_condition(self, condition: Condition) -> Condition:
-        literals = condition.body if isinstance(condition, Forall) else (condition,)
-        for lit in literals:
+        for lit in condition_literals(condition):
             self.check_atom(lit.atom)
         return condition
 
     def check_all(self, conditions: Iterable[Condition | Atom]) -> None:
+        """Check atoms, literals and foralls alike, as a world model mixes them."""
         for c in conditions:
             if isinstance(c, Atom):
                 self.check_atom(c)

@@ -6,6 +6,8 @@ lid cannot close; here each fruit gets its own quarter of the box (four fit side
 
 from __future__ import annotations
 
+import math
+
 from nesycr.env.experts.hand import Hand
 from nesycr.env.tasks.hinge import HingeTask
 
@@ -13,6 +15,21 @@ DROP_ABOVE = 0.03
 FRUIT_DEPTH = 0.25
 """Fruits are taken a quarter of their height below the top: at half height the fingers, barely
 wider than a fruit, push it away (off the lid at obst_level 2) before they close."""
+
+
+def pick_fruit(hand: Hand, fruit: str) -> None:
+    """Take a fruit with the fingers closing along its narrow side, along x for a round one.
+
+    The fruits wait in a row along y, 8 cm apart: fingers closing along y would land on the
+    neighbours. The tool yaw is chosen here (the suction cup does not care).
+    """
+    api = hand.api
+    x, y, _ = api.get_obj_pos(fruit)
+    size = api.get_obj_size(fruit)
+    across_y = size[0] > 1.15 * size[1]
+    grasp_z = hand.top(fruit) - FRUIT_DEPTH * hand.height(fruit)
+    hand.move_to_position([x, y, grasp_z], angle=0.0 if across_y else math.pi / 2)
+    hand.take()
 
 
 def open_lid(hand: Hand, task: HingeTask) -> None:
@@ -44,7 +61,7 @@ def solve_hinge(hand: Hand, task: HingeTask) -> None:
     size = api.get_obj_size(task.body)
     quarters = [(sx * size[0] / 4.0, sy * size[1] / 4.0) for sx in (-1, 1) for sy in (-1, 1)]
     for index, fruit in enumerate(task.goal_objects):
-        hand.pick(fruit, FRUIT_DEPTH)
+        pick_fruit(hand, fruit)
         body = api.get_obj_pos(task.body)
         dx, dy = quarters[index % len(quarters)]
         hand.place(fruit, (body[0] + dx, body[1] + dy), hand.top(task.body), extra=DROP_ABOVE)

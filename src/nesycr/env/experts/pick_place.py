@@ -12,13 +12,13 @@ STACK_TOLERANCE = 0.004
 
 
 def slot_offsets(box_size: list[float]) -> tuple[tuple[float, float], ...]:
-    """Five drop points inside the box: its four quarter points, then its centre.
+    """The box's four quarter points (facts §3.1's 2x2 grid); a fifth cube goes onto the first.
 
-    The reference cycles four corners, so a fifth cube lands on the first; a fifth slot
-    keeps every cube on the box floor.
+    Four cubes fill the box floor: a fifth one between them would not fit, so, as in the
+    reference, it is dropped on top of the first, still inside the box's region.
     """
     qx, qy = box_size[0] / 4.0, box_size[1] / 4.0
-    return ((-qx, -qy), (-qx, qy), (qx, -qy), (qx, qy), (0.0, 0.0))
+    return ((-qx, -qy), (-qx, qy), (qx, -qy), (qx, qy))
 
 
 def cubes_above(hand: Hand, cube: str, cubes: tuple[str, ...]) -> list[str]:
@@ -44,6 +44,7 @@ def solve_pick_place(hand: Hand, task: PickPlaceTask) -> None:
         hand.pick(cube)
         centre = api.get_obj_pos(task.container)
         dx, dy = slots[index % len(slots)]
-        rim = hand.top(task.container)
-        hand.move_to_position([centre[0] + dx, centre[1] + dy, rim + hand.height(cube) + PLACE_ABOVE])
+        layer = index // len(slots)
+        height = hand.top(task.container) + (1 + layer) * hand.height(cube) + PLACE_ABOVE
+        hand.move_to_position([centre[0] + dx, centre[1] + dy, height])
         hand.let_go()

@@ -8,6 +8,9 @@ from nesycr.env.tasks.sweep import SweepTask
 PUSH_DEPTH_DIVISOR = 1.3
 """The tool goes h/1.3 below the piece top, low enough to push it (facts §3.2)."""
 PUSH_OVERSHOOT = 0.02
+SET_DOWN_ABOVE = 0.003
+"""A piece back on the board is let go just above it: dropped from the usual 1 cm, the tall
+narrow figures can tip over and then jam against the tray wall when pushed."""
 
 
 def solve_sweep(hand: Hand, task: SweepTask) -> None:
@@ -16,7 +19,7 @@ def solve_sweep(hand: Hand, task: SweepTask) -> None:
         if piece in task.misplaced:
             hand.pick(piece)
             x = api.get_obj_pos(piece)[0]
-            hand.place(piece, (x, api.get_obj_pos(task.board)[1]), hand.top(task.board))
+            hand.place(piece, (x, api.get_obj_pos(task.board)[1]), hand.top(task.board), extra=SET_DOWN_ABOVE)
         tray = task.container_for(piece)
         delta_y = api.get_obj_pos(tray)[1] - api.get_obj_pos(piece)[1]
         hand.move_to(piece, hand.height(piece) / PUSH_DEPTH_DIVISOR)

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 from datetime import UTC, datetime
 from typing import Any
 
-from nesycr.errors import EndpointError
+from nesycr.errors import ConfigError, EndpointError
 from nesycr.reasoning.llm.request import ChatReply, ChatRequest, Rejection
 from nesycr.reasoning.llm.settings import LLMSettings, OutputMode
 
@@ -60,8 +60,6 @@ class ChatClient:
             try:
                 import openai
             except ImportError:
-                from nesycr.errors import ConfigError
-
                 raise ConfigError("the VLM reasoner needs the openai package: pip install 'nesycr[llm]'") from None
             s = self.settings
             self._sdk = openai.OpenAI(
@@ -153,7 +151,7 @@ def _reply(completion: Any) -> ChatReply | _Fault:
     if not choices:
         return _Fault("the server's body held no answer (no choices)")
     message = choices[0].message
-    text = message.content if message is not None and message.content is not None else ""
+    text = _content_text(getattr(message, "content", None))
     if not text and message is not None and getattr(message, "refusal", None):
         text = str(message.refusal)
     usage = getattr(completion, "usage", None)
@@ -163,6 +161,18 @@ def _reply(completion: Any) -> ChatReply | _Fault:
         output_tokens=int(getattr(usage, "completion_tokens", 0) or 0),
         finish_reason=str(choices[0].finish_reason or ""),
     )
+
+
+def _content_text(content: Any) -> str:
+    """The answer text, also when a server sends content as a list of parts."""
+    if content is None:
+        return ""
+    if isinstance(content, str):
+        return content
+    if isinstance(content, list):
+        parts = [p.get("text", "") if isinstance(p, dict) else getattr(p, "text", "") for p in content]
+        return "".join(str(p) for p in parts if p)
+    return str(content)
 
 
 def _detail(exc: Any) -> str:

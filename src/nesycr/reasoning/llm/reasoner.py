@@ -84,7 +84,7 @@ class LLMReasoner:
 
     def label_transition(self, request: TransitionRequest) -> Operator:
         vocabulary = Vocabulary.of(request.predicates, request.objects)
-        values = stages.transition_values(request, self.prompts[COMMON])
+        values = stages.transition_values(request, self.prompts[COMMON], self.settings.label_context)
         return self._run(
             "label_transition",
             "label_transition",

@@ -89,6 +89,9 @@ class LLMSettings(BaseModel):
     reference_states: ReferenceStates = "use"
     """With a privileged observer state: `use` it without a call (as the paper's benchmark does),
     `show` it to the model as observed facts, or `ignore` it (the model reads the images only)."""
+    label_context: bool = True
+    """When labelling one step, also show what every step of the demonstration changed (one line
+    each); off gives the paper's inputs only (the two states, their difference, the views)."""
     max_answer_chars: int = Field(200_000, gt=0)
     cache_dir: Path | None = None
     cache_mode: CacheMode | None = None

@@ -71,7 +71,7 @@ def demonstration_changes(states: Sequence[State]) -> str:
     return "\nWhat each step of the whole demonstration changed, for context:\n" + "\n".join(lines) + "\n"
 
 
-def transition_values(request: TransitionRequest, forms: PromptTemplate) -> dict[str, str]:
+def transition_values(request: TransitionRequest, forms: PromptTemplate, context: bool = True) -> dict[str, str]:
     return {
         "predicates": request.predicates.glossary(),
         "instruction": request.instruction.strip(),
@@ -80,7 +80,7 @@ def transition_values(request: TransitionRequest, forms: PromptTemplate) -> dict
         "before": _state(request.before),
         "after": _state(request.after),
         "difference": difference(request.before, request.after),
-        "demonstration": demonstration_changes(request.demonstration),
+        "demonstration": demonstration_changes(request.demonstration) if context else "",
         "feedback": _feedback(forms, request.feedback),
     }
 

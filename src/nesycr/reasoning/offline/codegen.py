@@ -316,7 +316,8 @@ class _Writer:
             destination = ("InsideOf", overs[0])
         kind, goal = destination
         if self.tool.at == goal:
-            step.lines.append(f'# nothing to move: an earlier step carried "{obj}" to "{goal}"')
+            if not letting_go:
+                step.lines.append(f'# nothing to move: an earlier step carried "{obj}" to "{goal}"')
             return
         if kind == "InsideOf":
             slot = self.tool.slots.get(goal, 0)

@@ -16,7 +16,7 @@ from types import MappingProxyType
 from nesycr.embodiment import Embodiment
 
 HOLD_HEIGHT = {Embodiment.GRIPPER: "size[2] / 2", Embodiment.SUCTION: "size[2]"}
-"""Height of the tool point above a held object's bottom."""
+"""Height of the tool point above a held object's bottom, for setting an object down on a support."""
 
 _SOURCES: dict[str, str] = {
     "is_table": '''
@@ -27,7 +27,8 @@ def is_table(name):
 ''',
     "drop_position": '''
 def drop_position(obj, container, slot):
-    """3 cm above the container, at one cell of a 2x2 grid that keeps obj within its walls."""
+    """Over the container, at one cell of a 2x2 grid that keeps obj within its walls, the tool
+    an object's height plus 3 cm above the rim (the fingers reach below the held object's centre)."""
     box = get_obj_bbox(container)
     size = get_obj_size(obj)
     if is_table(container):
@@ -39,7 +40,7 @@ def drop_position(obj, container, slot):
             span = box[1][axis] - box[0][axis]
             offset = max(0.0, min(size[axis] / 2, (span - size[axis]) / 2 - 0.01))
             target.append((box[0][axis] + box[1][axis]) / 2 + signs[axis] * offset)
-    return [target[0], target[1], box[1][2] + 0.03 + HOLD]
+    return [target[0], target[1], box[1][2] + 0.03 + size[2]]
 ''',
     "place_position": '''
 def place_position(obj, support):

@@ -131,13 +131,13 @@ class OfflineReasoner:
     # ------------------------------------------------------------------ repair
 
     def roles_for(self, request: PatchRequest) -> Roles:
-        procedure = (*request.executed, *((request.failing,) if request.failing else ()), *request.remaining)
+        procedure = (*request.executed, *(() if request.failing is None else (request.failing,)), *request.remaining)
         facts: list[Iterable[object]] = [request.state, *request.states, request.goal]
         facts.extend(op.preconditions + op.effects for op in (*request.demonstration, *procedure))
         return infer_roles(request.objects, facts, operator_changes((*request.demonstration, *procedure)))
 
     def _repair(self, request: PatchRequest) -> Repair:
-        procedure = (*request.executed, *((request.failing,) if request.failing else ()), *request.remaining)
+        procedure = (*request.executed, *(() if request.failing is None else (request.failing,)), *request.remaining)
         failing = len(request.executed) if request.failing is not None else len(procedure)
         if request.states and len(request.states) != len(request.executed) + 1:
             raise ReasonerError(
