@@ -155,9 +155,7 @@ class Forall:
 
     @property
     def is_ground(self) -> bool:
-        return all(
-            all(a == self.variable or not is_variable(a) for a in lit.atom.args) for lit in self.body
-        )
+        return all(all(a == self.variable or not is_variable(a) for a in lit.atom.args) for lit in self.body)
 
     def __str__(self) -> str:
         inner = str(self.body[0]) if len(self.body) == 1 else f"(and {' '.join(map(str, self.body))})"

@@ -87,9 +87,7 @@ def _holds_without_grounding(state: AbstractSet[Atom], operator: Operator) -> bo
     )
 
 
-def unmet_preconditions(
-    state: State, operator: Operator, typing: Typing = DEFAULT_TYPING
-) -> tuple[Literal, ...]:
+def unmet_preconditions(state: State, operator: Operator, typing: Typing = DEFAULT_TYPING) -> tuple[Literal, ...]:
     """pre(a) \\ s of Algorithm 1, with negative literals and foralls."""
     if _holds_without_grounding(state, operator):
         return ()

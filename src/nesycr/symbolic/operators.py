@@ -168,9 +168,7 @@ class Schema:
         """`Schema_arg_...`: distinct for distinct bindings, and a valid operator name."""
         return "_".join((self.name, *values)) if values else self.name
 
-    def groundings(
-        self, objects_by_type: Mapping[str, Iterable[str]], *, distinct: bool = False
-    ) -> Iterator[Operator]:
+    def groundings(self, objects_by_type: Mapping[str, Iterable[str]], *, distinct: bool = False) -> Iterator[Operator]:
         """Every grounding over typed objects; `distinct` skips bindings that repeat an object."""
         pools: list[list[str]] = []
         for p in self.parameters:

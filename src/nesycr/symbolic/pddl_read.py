@@ -17,7 +17,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 from nesycr.errors import ParseError, SymbolicError
 from nesycr.symbolic.atoms import Atom, Condition, Forall, Literal, condition_literals
@@ -27,6 +27,7 @@ from nesycr.symbolic.predicates import Predicate, PredicateSet
 
 PDDL_CATEGORY = "pddl"
 Source = str | os.PathLike[str]
+_T = TypeVar("_T")
 
 # ---------------------------------------------------------------- parsing with the library
 
@@ -299,27 +300,25 @@ def _problem(lib: Any, ctx: _Context) -> Problem:
     return Problem(str(lib.name), str(lib.domain_name), _requirements(lib), objects, frozenset(init), goal)
 
 
+def _read(source: Source, start: str, transformer: Callable[[], Any], convert: Callable[[Any, _Context], _T]) -> _T:
+    text, where = _text_of(source)
+    ctx = _Context(text, where)
+    lib = _parse(text, where, start, transformer)
+    try:
+        return convert(lib, ctx)
+    except SymbolicError as exc:
+        raise ctx.invalid(exc) from exc
+
+
 def read_domain(source: Source) -> Domain:
     """A domain from PDDL text (`str`) or a file (`pathlib.Path`)."""
     from pddl.parser.domain import DomainTransformer
 
-    text, where = _text_of(source)
-    ctx = _Context(text, where)
-    lib = _parse(text, where, "domain", DomainTransformer)
-    try:
-        return _domain(lib, ctx)
-    except SymbolicError as exc:
-        raise ctx.invalid(exc) from exc
+    return _read(source, "domain", DomainTransformer, _domain)
 
 
 def read_problem(source: Source) -> Problem:
     """A problem from PDDL text (`str`) or a file (`pathlib.Path`)."""
     from pddl.parser.problem import ProblemTransformer
 
-    text, where = _text_of(source)
-    ctx = _Context(text, where)
-    lib = _parse(text, where, "problem", ProblemTransformer)
-    try:
-        return _problem(lib, ctx)
-    except SymbolicError as exc:
-        raise ctx.invalid(exc) from exc
+    return _read(source, "problem", ProblemTransformer, _problem)

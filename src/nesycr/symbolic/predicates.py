@@ -27,8 +27,10 @@ class Predicate:
 
     def __post_init__(self) -> None:
         check_name(self.name, "predicate name")
-        if not isinstance(self.arity, int) or isinstance(self.arity, bool) or self.arity < 0:
-            raise SymbolicError(f"predicate {self.name}: arity is a whole number 0 or more, got {self.arity!r}")
+        if not isinstance(self.arity, int) or isinstance(self.arity, bool):
+            raise SymbolicError(f"predicate {self.name}: arity is a whole number, got {self.arity!r}")
+        if self.arity < 0:
+            raise SymbolicError(f"predicate {self.name} has negative arity {self.arity}; use 0 or more")
 
     @property
     def signature(self) -> str:
@@ -149,9 +151,5 @@ DEFAULT_PREDICATES = PredicateSet(
 )
 """The 15 predicates of the paper's Figure 6, in the paper's order."""
 
-FINGER_PREDICATES = frozenset(
-    {"FingerGripper", "GripperSurrounding", "GripperHolding", "GripperOpen", "GripperClosed"}
-)
-VACUUM_PREDICATES = frozenset(
-    {"VacuumSuction", "VacuumAligned", "VacuumAttached", "VacuumActive", "VacuumInactive"}
-)
+FINGER_PREDICATES = frozenset({"FingerGripper", "GripperSurrounding", "GripperHolding", "GripperOpen", "GripperClosed"})
+VACUUM_PREDICATES = frozenset({"VacuumSuction", "VacuumAligned", "VacuumAttached", "VacuumActive", "VacuumInactive"})

@@ -1,6 +1,14 @@
-"""Expert for sweep (facts §3.2): return misplaced pieces to the board, then push each into its tray."""
+"""Expert for sweep (facts §3.2): return misplaced pieces to the board, then push each into its tray.
+
+The suction robot drags a piece on the cup, as in the reference. The reference's gripper
+pushes with open fingers, one narrow pad against a round-based figure, which slides off the
+pad's edge about one push in ten; this expert closes the fingers into a paddle across the
+push (fingers along x) behind the piece and pushes with that.
+"""
 
 from __future__ import annotations
+
+import math
 
 from nesycr.env.experts.hand import Hand
 from nesycr.env.tasks.sweep import SweepTask
@@ -8,6 +16,9 @@ from nesycr.env.tasks.sweep import SweepTask
 PUSH_DEPTH_DIVISOR = 1.3
 """The tool goes h/1.3 below the piece top, low enough to push it (facts §3.2)."""
 PUSH_OVERSHOOT = 0.02
+PADDLE_GAP = 0.015
+"""Distance between the paddle (closed fingers, about 2 cm thick) and the piece before the push."""
+PADDLE_ABOVE = 0.06
 SET_DOWN_ABOVE = 0.003
 """A piece back on the board is let go just above it: dropped from the usual 1 cm, the tall
 narrow figures can tip over and then jam against the tray wall when pushed."""
@@ -20,11 +31,29 @@ def solve_sweep(hand: Hand, task: SweepTask) -> None:
             hand.pick(piece)
             x = api.get_obj_pos(piece)[0]
             hand.place(piece, (x, api.get_obj_pos(task.board)[1]), hand.top(task.board), extra=SET_DOWN_ABOVE)
-        tray = task.container_for(piece)
-        delta_y = api.get_obj_pos(tray)[1] - api.get_obj_pos(piece)[1]
-        hand.move_to(piece, hand.height(piece) / PUSH_DEPTH_DIVISOR)
+        tray_y = api.get_obj_pos(task.container_for(piece))[1]
         if hand.suction:
-            hand.take()
-        hand.slide("right" if delta_y > 0 else "left", abs(delta_y) + PUSH_OVERSHOOT)
-        if hand.suction:
-            hand.let_go()
+            drag(hand, piece, tray_y)
+        else:
+            push(hand, piece, tray_y)
+
+
+def drag(hand: Hand, piece: str, tray_y: float) -> None:
+    delta_y = tray_y - hand.api.get_obj_pos(piece)[1]
+    hand.move_to(piece, hand.height(piece) / PUSH_DEPTH_DIVISOR)
+    hand.take()
+    hand.slide("right" if delta_y > 0 else "left", abs(delta_y) + PUSH_OVERSHOOT)
+    hand.let_go()
+
+
+def push(hand: Hand, piece: str, tray_y: float) -> None:
+    api = hand.api
+    x, y, _ = api.get_obj_pos(piece)
+    sign = 1.0 if tray_y > y else -1.0
+    start_y = y - sign * (api.get_obj_size(piece)[1] / 2.0 + PADDLE_GAP)
+    z = hand.top(piece) - hand.height(piece) / PUSH_DEPTH_DIVISOR
+    hand.move_to_position([x, start_y, z + PADDLE_ABOVE], angle=math.pi / 2)
+    hand.take()
+    hand.glide_to([x, start_y, z], angle=math.pi / 2)
+    hand.slide("right" if sign > 0 else "left", abs(tray_y - start_y) + PUSH_OVERSHOOT)
+    hand.let_go()

@@ -8,6 +8,14 @@ drawer slides, where a lid's hinge is) is left to the program, which reads posit
 sizes fresh right before each motion. Object names are only passed through, so renaming
 every object renames the program and changes nothing else. An effect it cannot compile
 is a `ReasonerError` naming the operator and the effect, never a skipped step.
+
+Demonstrated operators carry the observer's view of each keyframe, so the writer reads
+them as a person would read the states: an approach or a grasp does not move an object
+(relations that change with it are the object settling); an object carried somewhere
+goes straight to where it ends up (the container it is dropped into, else the first
+support it rests on, possibly shown one keyframe after the release); an approach is for
+what the next operator grasps (the observer may name the drawer around a handle); and a
+handle is whatever is held while something opens or closes.
 """
 
 from __future__ import annotations

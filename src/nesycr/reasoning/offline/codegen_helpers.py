@@ -28,7 +28,7 @@ def is_table(name):
     "drop_position": '''
 def drop_position(obj, container, slot):
     """Over the container, at one cell of a 2x2 grid that keeps obj within its walls, the tool
-    an object's height plus 3 cm above the rim (the fingers reach below the held object's centre)."""
+    an object's height plus 3 cm above the rim, so whatever holds obj clears the walls."""
     box = get_obj_bbox(container)
     size = get_obj_size(obj)
     if is_table(container):

@@ -28,7 +28,7 @@ from nesycr.reasoning.offline.repair import (
     subgoal_repair,
 )
 from nesycr.reasoning.offline.roles import Roles, infer_roles, operator_changes, state_changes
-from nesycr.reasoning.offline.search import ground, typed_pools
+from nesycr.reasoning.offline.search import DEFAULT_EFFORT, Effort, ground, typed_pools
 from nesycr.reasoning.protocol import (
     STAGES,
     CodeRequest,
@@ -52,10 +52,13 @@ class OfflineReasoner:
 
     name = "offline"
 
-    def __init__(self, max_depth: int = 4) -> None:
+    def __init__(self, max_depth: int = 4, effort: int = DEFAULT_EFFORT) -> None:
         if max_depth < 1:
             raise ReasonerError(f"max_depth must be at least 1, got {max_depth}")
+        if effort < 1:
+            raise ReasonerError(f"effort must be at least 1 state, got {effort}")
         self.max_depth = max_depth
+        self.effort = effort
         self._usage: dict[str, StageUsage] = {stage: StageUsage() for stage in STAGES}
         self._labelling_roles: tuple[tuple[object, ...], Roles] | None = None
         """Roles of the demonstration being labelled, reused across its transitions."""
@@ -168,6 +171,7 @@ class OfflineReasoner:
             actions=self._actions(roles, family, objects, request),
             typing=Typing(objects=frozenset(request.objects)),
             max_depth=self.max_depth,
+            effort=Effort(self.effort),
         )
         if request.failing is None:
             found = goal_repair(ctx, request.unmet_goal)
@@ -180,14 +184,13 @@ class OfflineReasoner:
             if request.failing is not None
             else f"the unmet goal {', '.join(map(str, request.unmet_goal))}"
         )
+        cut = f" before the search effort of {self.effort} states ran out" if ctx.effort.spent else ""
         raise ReasonerError(
-            f"no repair of at most {self.max_depth} action(s) restores {what} "
+            f"no repair of at most {self.max_depth} action(s) restores {what}{cut} "
             f"(searched over {', '.join(roles.sort(objects))}); raise max_depth or use the 'llm' reasoner"
         )
 
-    def _actions(
-        self, roles: Roles, family: Family, objects: set[str], request: PatchRequest
-    ) -> tuple[Operator, ...]:
+    def _actions(self, roles: Roles, family: Family, objects: set[str], request: PatchRequest) -> tuple[Operator, ...]:
         """Library and demonstrated schemas grounded over the pool, duplicates dropped, order kept."""
         pools = typed_pools(roles, objects)
         out: list[Operator] = []

@@ -18,6 +18,8 @@ from dataclasses import dataclass
 from nesycr.reasoning.offline.families import (
     EFFECTOR,
     GRIPPER,
+    HOLD,
+    NEAR,
     PHYSICAL,
     SUCTION,
     Family,
@@ -26,7 +28,7 @@ from nesycr.reasoning.offline.families import (
 )
 from nesycr.reasoning.offline.naming import action_name
 from nesycr.reasoning.offline.roles import Roles
-from nesycr.reasoning.offline.search import breadth_first, holds
+from nesycr.reasoning.offline.search import Effort, breadth_first, holds
 from nesycr.symbolic.atoms import Atom, Forall, Literal, State
 from nesycr.symbolic.execution import Typing, rollout, unmet_preconditions
 from nesycr.symbolic.operators import Operator
@@ -95,9 +97,7 @@ def net_effect(operators: Sequence[Operator]) -> tuple[set[Atom], set[Atom]]:
     return added, removed
 
 
-def redundancy_repair(
-    procedure: Sequence[Operator], failing: int, states: Mapping[int, State]
-) -> Repair | None:
+def redundancy_repair(procedure: Sequence[Operator], failing: int, states: Mapping[int, State]) -> Repair | None:
     """The longest stretch around `failing` whose net effect already holds where it would start."""
     best: tuple[int, int] | None = None
     for i in range(failing, max(-1, failing - WINDOW - 1), -1):
@@ -105,11 +105,7 @@ def redundancy_repair(
             continue
         for j in range(failing, min(len(procedure), failing + WINDOW + 1)):
             added, removed = net_effect(procedure[i : j + 1])
-            if (
-                added <= states[i]
-                and not (removed & states[i])
-                and (best is None or j - i > best[1] - best[0])
-            ):
+            if added <= states[i] and not (removed & states[i]) and (best is None or j - i > best[1] - best[0]):
                 best = (i, j)
     if best is None:
         return None
@@ -132,6 +128,7 @@ class SearchContext:
     actions: tuple[Operator, ...]
     typing: Typing
     max_depth: int
+    effort: Effort
 
     def points(self) -> list[int]:
         """Insertion points, latest first, where the rollout state is known."""
@@ -150,7 +147,7 @@ def insertion_repair(ctx: SearchContext, violated: Sequence[Literal]) -> Repair 
         def accept(state: State, _path: tuple[Operator, ...], k: int = k) -> bool:
             return ctx.passes(k, state, through)
 
-        found = breadth_first(ctx.states[k], violated, ctx.actions, ctx.max_depth, ctx.typing, accept)
+        found = breadth_first(ctx.states[k], violated, ctx.actions, ctx.max_depth, ctx.typing, accept, ctx.effort)
         if found:
             return _insert(ctx, k, found, f"restores {', '.join(map(str, violated))}")
     return None
@@ -159,10 +156,13 @@ def insertion_repair(ctx: SearchContext, violated: Sequence[Literal]) -> Repair 
 def subgoal_repair(ctx: SearchContext, violated: Sequence[Literal], levels: int = 3) -> Repair | None:
     """Restore one precondition of an action that would restore a violated literal, recursively.
 
-    A partial repair must leave the end effector as it found it, so that it composes with
-    whatever the next round inserts.
+    A partial repair starts where the end effector is free and must leave it free, so that
+    it composes with whatever the next round inserts (and cannot shuffle a held object
+    back and forth from one round to the next).
     """
     for k in ctx.points():
+        if any(a.predicate in HOLD | NEAR for a in ctx.states[k]):
+            continue  # a partial repair starts where the tool is free, between chunks of work
         tried: set[Literal] = set()
         found = _achieve(ctx, k, tuple(violated), levels, tried)
         if found:
@@ -187,6 +187,7 @@ def _achieve(
             ctx.max_depth,
             ctx.typing,
             lambda s, _p: _effector(s) == tool and ctx.passes(k, s, ctx.failing),
+            ctx.effort,
         )
         if path:
             return path, literal
@@ -216,7 +217,9 @@ def _insert(ctx: SearchContext, k: int, path: tuple[Operator, ...], why: str) ->
 
 def goal_repair(ctx: SearchContext, unmet_goal: Sequence[Literal]) -> Repair | None:
     """A valid procedure that misses goal literals: append a short sequence that reaches them."""
-    found = breadth_first(ctx.states[max(ctx.states)], unmet_goal, ctx.actions, ctx.max_depth, ctx.typing)
+    found = breadth_first(
+        ctx.states[max(ctx.states)], unmet_goal, ctx.actions, ctx.max_depth, ctx.typing, effort=ctx.effort
+    )
     if not found:
         return None
     return Repair(len(ctx.procedure), (), found, f"reaches the unmet goal {', '.join(map(str, unmet_goal))}")

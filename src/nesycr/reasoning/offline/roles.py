@@ -3,8 +3,11 @@
 The offline reasoner never reads what an object is called: a `movable` is something the
 end effector held or enclosed, a `handle` is something held while a lid or drawer changed,
 a `support` is something another object rested on, a `surface` a support that rests on
-nothing itself, and so on. Renaming every object leaves the roles, and so every decision
-made from them, unchanged.
+nothing itself, and so on. One guess is made: when exactly one lid or drawer was never
+moved by a handle and exactly one object plays no role at all (rests on nothing, is not
+held, opened or filled, and is not the table), that object is taken as its handle; with
+more candidates no handle is assumed, and a repair that needs one is not found.
+Renaming every object leaves the roles, and so every decision made from them, unchanged.
 """
 
 from __future__ import annotations
@@ -124,18 +127,22 @@ def infer_roles(
         for h in held:
             for z in moved - {h}:
                 handle_of.setdefault(h, z)
-    mentioned = {x for a in atoms for x in a.args}
     unpaired = sorted(openable - set(handle_of.values()))
-    bare = [o for o in objects if o not in mentioned]
-    if len(unpaired) == 1 and len(bare) == 1:
-        handle_of[bare[0]] = unpaired[0]
+    ground = _ground(atoms, order)
+    loose = [
+        o
+        for o in objects
+        if o not in resting | openable | container | engaged | set(handle_of) and o != ground
+    ]
+    if len(unpaired) == 1 and len(loose) == 1:
+        handle_of[loose[0]] = unpaired[0]
     handle = set(handle_of)
 
     movable = engaged - handle - openable
     for obj in resting - handle - openable - container - supports:
         movable.add(obj)
     support = supports - movable - handle
-    surface = {s for s in supports if s not in resting and s not in engaged and s not in openable}
+    surface = {s for s in supports - handle if s not in resting and s not in engaged and s not in openable}
     return Roles(
         order=order,
         movable=frozenset(movable),
@@ -146,6 +153,18 @@ def infer_roles(
         surface=frozenset(surface),
         handle_of=MappingProxyType(handle_of),
     )
+
+
+def _ground(atoms: Iterable[Atom], order: Sequence[str]) -> str | None:
+    """The object that supports the most distinct objects (the table), first in list order on a tie."""
+    supported: dict[str, set[str]] = {}
+    for a in atoms:
+        if a.predicate == "OnTopOf":
+            supported.setdefault(a.args[1], set()).add(a.args[0])
+    if not supported:
+        return None
+    rank = {o: i for i, o in enumerate(order)}
+    return min(supported, key=lambda s: (-len(supported[s]), rank.get(s, len(rank)), s))
 
 
 def closers(changes: Sequence[Change], container: str) -> frozenset[str]:

@@ -16,6 +16,9 @@ from nesycr.symbolic.atoms import Literal, State
 from nesycr.symbolic.execution import UNIVERSAL_TYPES, Typing, apply_effects, unmet_preconditions
 from nesycr.symbolic.operators import Operator, Schema
 
+DEFAULT_EFFORT = 50_000
+"""States one repair request may generate over all its searches (about a second or two)."""
+
 
 def ground(
     schema: Schema,
@@ -33,9 +36,7 @@ def ground(
             continue
         op = schema.ground(binding)
         out.append(
-            Operator(
-                action_name(op.preconditions, op.effects), op.preconditions, op.effects, schema.description
-            )
+            Operator(action_name(op.preconditions, op.effects), op.preconditions, op.effects, schema.description)
         )
     return out
 
@@ -95,6 +96,20 @@ def index_state(state: State) -> dict[str, list[tuple[str, ...]]]:
     return out
 
 
+class Effort:
+    """How many more states the searches of one request may generate, shared by all of them."""
+
+    __slots__ = ("left", "limit")
+
+    def __init__(self, limit: int) -> None:
+        self.limit = limit
+        self.left = limit
+
+    @property
+    def spent(self) -> bool:
+        return self.left <= 0
+
+
 def breadth_first(
     start: State,
     goal: Sequence[Literal],
@@ -102,12 +117,15 @@ def breadth_first(
     max_depth: int,
     typing: Typing,
     accept: Callable[[State, tuple[Operator, ...]], bool] = lambda _s, _p: True,
-    max_states: int = 20000,
+    effort: Effort | None = None,
 ) -> tuple[Operator, ...] | None:
     """The first shortest sequence reaching a state where `goal` holds and `accept` agrees.
 
-    Gives up (None) past `max_states` distinct states, which bounds the work per request.
+    Gives up (None) once `effort` is spent, which bounds the work of one request.
     """
+    effort = effort if effort is not None else Effort(DEFAULT_EFFORT)
+    if effort.spent:
+        return None
     checks = [Check(op) for op in actions]
     frontier: list[tuple[State, tuple[Operator, ...]]] = [(start, ())]
     seen = {start}
@@ -122,11 +140,12 @@ def breadth_first(
                 if successor in seen:
                     continue
                 seen.add(successor)
+                effort.left -= 1
                 extended = (*path, check.operator)
                 if holds(goal, successor) and accept(successor, extended):
                     return extended
                 following.append((successor, extended))
-                if len(seen) > max_states:
+                if effort.spent:
                     return None
         frontier = following
     return None
