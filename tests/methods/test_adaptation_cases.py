@@ -216,3 +216,16 @@ def test_valid_procedure_that_misses_the_goal_gets_the_missing_steps_appended() 
         "MoveBlueCubeOverToyBox",
         "ReleaseBlueCubeIntoToyBox",
     ]
+
+
+def test_a_source_specific_step_is_replaced_by_one_with_the_same_outcome() -> None:
+    # The demonstration unstacked blue from red; in the target blue sits on yellow instead.
+    cubes = ("floor", "toy_box", "red_cube", "blue_cube", "yellow_cube")
+    demo = Scene(cubes, [*PICK_FACTS, "(OnTopOf red_cube floor)", "(OnTopOf blue_cube red_cube)",
+                         "(OnTopOf yellow_cube floor)"])  # fmt: skip
+    demo.clear("blue_cube", "floor").put("red_cube", "toy_box")
+    target = [*PICK_FACTS, "(OnTopOf red_cube floor)", "(OnTopOf blue_cube yellow_cube)", "(OnTopOf yellow_cube floor)"]
+    spec = solve(problem(demo, target))
+    assert spec.converged and spec.budget_used == 1
+    assert "equivalent outcome" in spec.trace[0].patch.rationale  # type: ignore[union-attr]
+    assert names(spec)[2] == "MoveBlueCubeOverFloor"  # off yellow, by the library's lift-off

@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import pytest
 from tabletop_demos import (
+    COMPOSITE_OBSTACLES,
     HINGE_FACTS,
     PICK_FACTS,
     SWEEP_FACTS,
+    composite_demo,
     drawer_demo,
     hinge_demo,
     pick_place_demo,
@@ -40,6 +42,7 @@ CASES = {
         ],
     ),
     "sweep": problem(sweep_demo(), [*SWEEP_FACTS, "(InsideOf white_rook right_chess_box)"]),
+    "composite": problem(composite_demo(), COMPOSITE_OBSTACLES, embodiment=Embodiment.SUCTION, budget=30),
 }
 
 

@@ -98,9 +98,18 @@ class FakeApi:
 
 
 def child_processes() -> list[int]:
-    """Live children of this process (the sandbox must leave none)."""
+    """Live sandbox workers among this process's children (the sandbox must leave none).
+
+    Other children are not the sandbox's: in a full test session, for instance, the bench
+    tests leave multiprocessing's resource tracker running until the session ends.
+    """
     found: list[int] = []
     for task in Path(f"/proc/{os.getpid()}/task").glob("*"):
-        children = (task / "children").read_text().split()
-        found.extend(int(pid) for pid in children)
+        for pid in (task / "children").read_text().split():
+            try:
+                command = Path(f"/proc/{pid}/cmdline").read_bytes()
+            except OSError:
+                continue
+            if b"policy/worker.py" in command:
+                found.append(int(pid))
     return found

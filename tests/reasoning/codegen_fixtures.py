@@ -94,10 +94,10 @@ class Ops:
         return make_op(f"Retreat_from_{x}", pre=(f"{self.f.near} {x}",), rm=(f"{self.f.near} {x}",))
 
 
-def pick_place(e: Embodiment) -> tuple[Operator, ...]:
+def pick_place(e: Embodiment, cubes: tuple[str, ...] = ("red_cube", "blue_cube")) -> tuple[Operator, ...]:
     o = Ops(e)
     out: list[Operator] = []
-    for cube in ("red_cube", "blue_cube"):
+    for cube in cubes:
         out += [o.approach(cube), o.grasp(cube), o.carry_over(cube, "toy_box", "floor"), o.drop_in(cube, "toy_box")]
     return tuple(out)
 
@@ -147,6 +147,9 @@ TABLETOP: dict[str, Box] = {
     "toy_box": [[0.33, 0.125, 0.5], [0.47, 0.275, 0.545]],
     "red_cube": cube_at(0.40, -0.10),
     "blue_cube": cube_at(0.40, -0.10, bottom=0.53),
+    "yellow_cube": cube_at(0.45, -0.05),
+    "green_cube": cube_at(0.35, -0.05),
+    "purple_cube": cube_at(0.45, -0.15),
     "board": [[0.25, 0.155, 0.5], [0.45, 0.245, 0.53]],
     "right_chess_box": [[0.27, 0.247, 0.5], [0.43, 0.327, 0.526]],
     "left_chess_box": [[0.27, 0.073, 0.5], [0.43, 0.153, 0.526]],

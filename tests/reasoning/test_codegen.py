@@ -67,12 +67,14 @@ def test_pick_and_place_into_a_box_spreads_the_cubes(embodiment: Embodiment) -> 
 @BOTH
 def test_unstacking_puts_the_top_cube_on_a_free_table_spot(embodiment: Embodiment) -> None:
     calls = run(unstack(embodiment), embodiment, TABLETOP)
-    assert call_names(calls) == ["move_gripper_to", TAKE[embodiment], "move_to_position", LET_GO[embodiment]] * 2
+    cycle = ["move_gripper_to", TAKE[embodiment], "move_to_position", LET_GO[embodiment]]
+    assert call_names(calls) == [*cycle[:2], "move_parallel", *cycle[2:], *cycle]
     assert calls[0][1] == ("blue_cube",)
-    place = calls[2][1][0]
+    assert calls[2][1] == ("up", 0.1)  # off the stack first: a short sideways move would not rise
+    place = calls[3][1][0]
     hold = 0.015 if embodiment is G else 0.03
-    assert place == pytest.approx([*FREE_XY, 0.5 + 0.01 + hold])
-    assert calls[4][1] == ("red_cube",)
+    assert place == pytest.approx([*FREE_XY, 0.5 + 0.005 + hold])
+    assert calls[5][1] == ("red_cube",)
 
 
 def test_gripper_sweep_pushes_with_open_fingers_toward_the_tray() -> None:
@@ -154,6 +156,9 @@ RENAME = {
     "toy_box": "crate",
     "red_cube": "thing_a",
     "blue_cube": "thing_b",
+    "yellow_cube": "thing_c",
+    "green_cube": "thing_d",
+    "purple_cube": "thing_e",
     "board": "plank",
     "left_chess_box": "tray_one",
     "right_chess_box": "tray_two",
@@ -316,12 +321,13 @@ def test_a_landing_the_observer_shows_one_operator_late_is_carried_to_directly()
     assert call_names(calls) == [
         "move_gripper_to",
         "close_gripper",
+        "move_parallel",
         "move_to_position",
         "open_gripper",
         "move_parallel",
     ]
-    assert calls[2][1] == ([*FREE_XY, 0.5 + 0.01 + 0.015],)
-    assert calls[4][1] == ("up", 0.05)
+    assert calls[3][1] == ([*FREE_XY, 0.5 + 0.005 + 0.015],)
+    assert calls[5][1] == ("up", 0.05)
 
 
 def test_a_push_right_after_letting_go_pushes_from_a_fresh_approach() -> None:
@@ -331,3 +337,23 @@ def test_a_push_right_after_letting_go_pushes_from_a_fresh_approach() -> None:
     calls = run(procedure, G, TABLETOP)
     assert call_names(calls)[-2:] == ["move_gripper_to", "move_parallel"]
     assert calls[-2][2]["depth"] == pytest.approx(0.04 / 1.3)
+
+
+def test_a_fifth_object_goes_one_layer_higher_over_the_first_cell() -> None:
+    cubes = ("red_cube", "blue_cube", "yellow_cube", "green_cube", "purple_cube")
+    calls = run(pick_place(G, cubes), G, TABLETOP)
+    drops = [c[1][0] for c in calls if c[0] == "move_to_position"]
+    assert len({tuple(d[:2]) for d in drops[:4]}) == 4
+    assert drops[4][:2] == pytest.approx(drops[0][:2])
+    assert drops[4][2] == pytest.approx(drops[0][2] + 0.03)
+
+
+def test_fingers_closed_on_nothing_push_from_behind_like_a_paddle() -> None:
+    close = make_op("CloseFingers", pre=("GripperOpen",), add=("GripperClosed",), rm=("GripperOpen",))
+    push = make_op("PushRook", add=("InsideOf white_rook left_chess_box",), rm=("OnTopOf white_rook board",))
+    calls = run((close, push), G, TABLETOP)
+    assert call_names(calls) == ["close_gripper", "move_to_position", "move_parallel"]
+    start, yaw = calls[1][1][0], calls[1][2]["angle"]
+    assert start == pytest.approx([0.35, 0.2 + 0.009 + 0.015, 0.57 - 0.04 / 1.3])
+    assert yaw == pytest.approx(1.5707963)
+    assert calls[2][1] == ("left", pytest.approx(0.087 + 0.009 + 0.015 + 0.02))

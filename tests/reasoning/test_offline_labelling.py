@@ -34,7 +34,7 @@ def pre_texts(before: State, after: State, demo: tuple[State, ...] = ()) -> set[
     return {str(c) for c in op.preconditions}
 
 
-def test_approach_needs_open_free_gripper_and_a_clear_object() -> None:
+def test_approach_needs_an_open_empty_gripper_and_a_clear_object() -> None:
     before = state(*BASE, "(OnTopOf red_cube floor)")
     after = before | state("(GripperSurrounding red_cube)")
     op = OfflineReasoner().label_transition(request(before, after))
@@ -46,6 +46,7 @@ def test_approach_needs_open_free_gripper_and_a_clear_object() -> None:
         "(not (GripperSurrounding red_cube))",
         "(forall (?o - thing) (not (OnTopOf ?o red_cube)))",
         "(forall (?o - thing) (not (GripperSurrounding ?o)))",
+        "(forall (?o - thing) (not (GripperHolding ?o)))",
     }
 
 
@@ -99,6 +100,11 @@ def test_names_follow_the_change() -> None:
     op = OfflineReasoner().label_transition(request(before, before | state("(VacuumAligned blue_cube)")))
     assert op.name == "AlignWithBlueCube"
     assert action_name((), ()) == "Change"
+    paddle = OfflineReasoner().label_transition(
+        request(state(*BASE), (state(*BASE) - state("(GripperOpen)")) | state("(GripperClosed)"))
+    )
+    assert paddle.name == "CloseGripper"
+    assert "(forall (?o - thing) (not (GripperHolding ?o)))" in {str(c) for c in paddle.preconditions}
 
 
 def test_lifting_types_objects_by_role_and_keeps_containers_constant() -> None:
@@ -137,3 +143,24 @@ def test_write_code_without_the_code_writer_is_a_reasoner_error(monkeypatch: pyt
 def test_max_depth_must_be_positive() -> None:
     with pytest.raises(ReasonerError, match="max_depth"):
         OfflineReasoner(max_depth=0)
+
+
+def test_leaving_the_last_object_is_a_side_effect_not_a_prerequisite() -> None:
+    before = state(*BASE, "(OnTopOf red_cube floor)", "(GripperSurrounding blue_cube)")
+    after = (before - state("(GripperSurrounding blue_cube)")) | state("(GripperSurrounding red_cube)")
+    op = OfflineReasoner().label_transition(request(before, after))
+    assert op.name == "ApproachRedCube"
+    assert "(not (GripperSurrounding blue_cube))" in {str(e) for e in op.effects}
+    assert "(GripperSurrounding blue_cube)" not in {str(c) for c in op.preconditions}
+
+
+def test_the_one_loose_object_is_taken_as_the_handle_of_the_one_unmoved_drawer() -> None:
+    objects = ("floor", "cabinet", "low", "low_handle", "high", "high_handle")
+    s0 = state("(GripperOpen)", "(OnTopOf cabinet floor)", "(Closed low)", "(Open high)")
+    s1 = (s0 - state("(GripperOpen)")) | state("(GripperClosed)", "(GripperHolding low_handle)")
+    s2 = (s1 - state("(Closed low)")) | state("(Open low)")
+    roles = infer_roles(objects, [s0, s1, s2], state_changes((s0, s1, s2)))
+    assert roles.handle_of == {"low_handle": "low", "high_handle": "high"}
+    assert "high_handle" not in roles.surface and "floor" in roles.surface
+    crowded = infer_roles((*objects, "spare"), [s0, s1, s2], state_changes((s0, s1, s2)))
+    assert crowded.handle_of == {"low_handle": "low"}  # two loose objects: no guess

@@ -438,8 +438,10 @@ def record_demonstration(
     """Run the expert in `side` and return its demonstration (images under `frames_dir` if given).
 
     `rng` draws the expert's random choices; by default it is the scene's generator (seeded
-    from the episode and the side's seed), so a recording is reproducible. Pass `frames_dir` = the folder you
-    will `save` the demonstration into, and the frames are already where they belong.
+    from the episode and the side's seed), so a recording is reproducible. Pass as
+    `frames_dir` the folder you will `save` the demonstration into, and the frames are
+    already where they belong. An expert error (any NesycrError) ends the run and is kept
+    in `result.error`; the demonstration is then marked failed, never dropped.
     """
     started = time.perf_counter()
     scene = build_scenario(side)

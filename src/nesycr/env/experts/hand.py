@@ -15,9 +15,6 @@ from typing import Protocol
 from nesycr.embodiment import Embodiment
 from nesycr.env.experts.space import free_spot
 
-FINGER_ANGLES = (0.0, math.pi / 4, math.pi / 2, 3 * math.pi / 4)
-FINGER_REACH = 0.05
-"""Distance from the tool axis to the middle of an open finger (m)."""
 DROP_CLEARANCE = 0.01
 """How far above its support an object is let go (facts §3: support top + h/2 + 0.01)."""
 
@@ -141,33 +138,10 @@ class Hand:
         self.move_to(name, self.height(name) * depth_fraction)
         self.take()
 
-    def pick_clear_of_neighbours(self, name: str, depth_fraction: float = 0.5) -> None:
-        """As `pick`, with the fingers closing along the axis that keeps them off nearby objects.
-
-        Open, the fingers reach about 6 cm from the tool axis; in a dense layout (five cubes on
-        a 5 cm circle) closing along the object's own axes lands them on a neighbour. On the
-        suction robot this is `pick`.
-        """
-        if self.suction:
-            self.pick(name, depth_fraction)
-            return
+    def pick_at_angle(self, name: str, angle: float, depth_fraction: float = 0.5) -> None:
+        """As `pick`, with the tool yaw given: at 0 the fingers close along y, at pi/2 along x."""
         x, y, _ = self.api.get_obj_pos(name)
-        others = [self.api.get_obj_bbox(o) for o in self.api.get_obj_names() if o not in (name, "floor")]
-        best_angle, best_gap = 0.0, -1.0
-        for angle in FINGER_ANGLES:
-            axis = (-math.sin(angle), math.cos(angle))
-            gap = min(
-                (
-                    _distance_xy((x + s * FINGER_REACH * axis[0], y + s * FINGER_REACH * axis[1]), box)
-                    for s in (-1.0, 1.0)
-                    for box in others
-                ),
-                default=math.inf,
-            )
-            if gap > best_gap + 1e-9:
-                best_angle, best_gap = angle, gap
-        grasp_z = self.top(name) - depth_fraction * self.height(name)
-        self.move_to_position([x, y, grasp_z], angle=best_angle)
+        self.move_to_position([x, y, self.top(name) - depth_fraction * self.height(name)], angle=angle)
         self.take()
 
     def place(self, name: str, xy: Sequence[float], support_top: float, extra: float = DROP_CLEARANCE) -> None:
@@ -181,10 +155,3 @@ class Hand:
         xy = free_spot(self.api, name)
         self.pick(name, depth_fraction)
         self.place(name, xy, self.top("floor"))
-
-
-def _distance_xy(point: tuple[float, float], box: list[list[float]]) -> float:
-    """Distance in the table plane from a point to a box's footprint (0 inside)."""
-    dx = max(box[0][0] - point[0], 0.0, point[0] - box[1][0])
-    dy = max(box[0][1] - point[1], 0.0, point[1] - box[1][1])
-    return math.hypot(dx, dy)

@@ -16,6 +16,7 @@ from nesycr.env.tasks.sweep import SweepTask
 PUSH_DEPTH_DIVISOR = 1.3
 """The tool goes h/1.3 below the piece top, low enough to push it (facts §3.2)."""
 PUSH_OVERSHOOT = 0.02
+"""The suction drag ends this far past the tray's centre line (facts §3.2)."""
 PADDLE_GAP = 0.015
 """Distance between the paddle (closed fingers, about 2 cm thick) and the piece before the push."""
 PADDLE_ABOVE = 0.06
@@ -28,7 +29,8 @@ def solve_sweep(hand: Hand, task: SweepTask) -> None:
     api = hand.api
     for piece in task.goal_objects:
         if piece in task.misplaced:
-            hand.pick(piece)
+            # Fingers along the tray's long side (x): across it they would land on its walls.
+            hand.pick_at_angle(piece, math.pi / 2)
             x = api.get_obj_pos(piece)[0]
             hand.place(piece, (x, api.get_obj_pos(task.board)[1]), hand.top(task.board), extra=SET_DOWN_ABOVE)
         tray_y = api.get_obj_pos(task.container_for(piece))[1]
@@ -55,5 +57,6 @@ def push(hand: Hand, piece: str, tray_y: float) -> None:
     hand.move_to_position([x, start_y, z + PADDLE_ABOVE], angle=math.pi / 2)
     hand.take()
     hand.glide_to([x, start_y, z], angle=math.pi / 2)
-    hand.slide("right" if sign > 0 else "left", abs(tray_y - start_y) + PUSH_OVERSHOOT)
+    # The paddle meets the piece after PADDLE_GAP, so this leaves the piece's centre over the tray's.
+    hand.slide("right" if sign > 0 else "left", abs(tray_y - y) + PADDLE_GAP)
     hand.let_go()

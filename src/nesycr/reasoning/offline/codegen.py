@@ -57,8 +57,12 @@ class _Tool:
     placed: bool = False
     """Whether the tool reached `near` by an approach of this program, not by letting something go."""
     held: str | None = None
+    closed_empty: bool = False
+    """Whether the fingers (or the cup) were closed on nothing: the tool is then a paddle."""
     at: str | None = None
     """The destination the held object has already been carried to."""
+    lifted: bool = False
+    """Whether the held object has been raised off where it was picked."""
     landed: tuple[str, str] | None = None
     """The last object let go and where it had been carried: seeing it arrive there later is no push."""
     slots: dict[str, int] = field(default_factory=dict)
@@ -205,6 +209,7 @@ class _Writer:
             return grasped[0]
         if engages:
             step.lines.append(ENGAGE_CALL[self.embodiment])
+            self.tool.near, self.tool.closed_empty = None, True
         return None
 
     def _grasp(self, index: int, obj: str, step: _Step) -> None:
@@ -214,7 +219,8 @@ class _Writer:
             step.lines.append(f'{GRASP_HANDLE[self.embodiment]}("{obj}")')
         else:
             step.lines.append(ENGAGE_CALL[self.embodiment])
-        self.tool.held, self.tool.near, self.tool.at = obj, None, None
+        self.tool.held, self.tool.near, self.tool.at, self.tool.closed_empty = obj, None, None, False
+        self.tool.lifted = False
 
     def _motion_step(
         self, index: int, op: Operator, approached: str | None, grasped: str | None, released: str | None, step: _Step
@@ -260,6 +266,9 @@ class _Writer:
             )
         if not movers:
             return None
+        if self.tool.closed_empty:
+            self._paddle(op, movers[0], relations, step)
+            return "push"
         self._grasp(index, movers[0], step)
         self._carry(index, op, movers[0], step, letting_go=True)
         return "coarse"
@@ -273,7 +282,7 @@ class _Writer:
         step.explained.add(Atom(self.family.free))
         around = _args(op.add, self.family.near)
         self.tool.landed = (obj, self.tool.at) if obj is not None and self.tool.at is not None else None
-        self.tool.held, self.tool.at = None, None
+        self.tool.held, self.tool.at, self.tool.closed_empty = None, None, False
         self.tool.near = around[0] if around else None
         self.tool.placed = False
 
@@ -305,6 +314,15 @@ class _Writer:
         self.used.update(("toward", "distance_along"))
         return f'move_parallel(toward("{obj}", "{goal}"), distance_along("{obj}", "{goal}") + 0.02)'
 
+    def _paddle(self, op: Operator, obj: str, relations: Sequence[Atom], step: _Step) -> None:
+        """A push with the tool closed on nothing: from behind `obj`, straight through to the goal."""
+        goal = _goal(op, obj, relations, allow_over=False)
+        self.used.update(("paddle_start", "paddle_angle", "paddle_travel", "toward"))
+        step.lines += [
+            f'move_to_position(paddle_start("{obj}", "{goal}"), angle=paddle_angle("{obj}", "{goal}"))',
+            f'move_parallel(toward("{obj}", "{goal}"), paddle_travel("{obj}", "{goal}"))',
+        ]
+
     def _carry(self, index: int, op: Operator, obj: str, step: _Step, *, letting_go: bool) -> None:
         relations = [a for a in sorted(op.add) if a.predicate in PHYSICAL and a.args[0] == obj]
         if not letting_go and _drags(op, obj):
@@ -320,6 +338,7 @@ class _Writer:
             rested = Atom("OnTopOf", (obj, overs[0]))
             if rested in op.delete or rested in op.positive_preconditions:
                 step.lines.append(f'move_parallel("up", {LIFT})')
+                self.tool.lifted = True
                 return
             destination = ("InsideOf", overs[0])
         kind, goal = destination
@@ -333,14 +352,18 @@ class _Writer:
             self.used.add("drop_position")
             step.lines.append(f'move_to_position(drop_position("{obj}", "{goal}", {slot}))')
         else:
+            if not self.tool.lifted:
+                # Set down near where it was picked, a move is nearly vertical and would not rise first.
+                step.lines.append(f'move_parallel("up", {LIFT})')
             self.used.add("place_position")
             step.lines.append(f'move_to_position(place_position("{obj}", "{goal}"))')
-        self.tool.at = goal
+        self.tool.at, self.tool.lifted = goal, True
 
     def _destination(self, index: int, obj: str) -> tuple[str, str] | None:
         """Where a held object ends up, from here until it is let go, or as the operator right after
         the release shows it (an object may settle after the keyframe). A container it drops into
-        wins over a rim it touched on the way; otherwise the first support it rests on."""
+        wins over a rim it touched on the way (but a support it was set on stays a support even if
+        the observer then finds it inside); otherwise the first support it rests on."""
         fam = self.family
         stop: int | None = None
         resting: str | None = None
@@ -349,7 +372,7 @@ class _Writer:
             if position == stop and resting is not None:
                 break
             into = _args(op.add, "InsideOf", first=obj)
-            if into:
+            if into and into[0] != resting:
                 return "InsideOf", into[0]
             onto = _args(op.add, "OnTopOf", first=obj)
             if onto and resting is None:
@@ -366,7 +389,7 @@ class _Writer:
             return None
         if _leaves(op, held):
             step.lines.append(f'move_parallel("up", {LIFT})')
-            self.tool.at = None
+            self.tool.at, self.tool.lifted = None, True
             return "lift"
         return None
 

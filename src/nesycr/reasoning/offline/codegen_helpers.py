@@ -27,24 +27,26 @@ def is_table(name):
 ''',
     "drop_position": '''
 def drop_position(obj, container, slot):
-    """Over the container, at one cell of a 2x2 grid that keeps obj within its walls, the tool
-    an object's height plus 3 cm above the rim, so whatever holds obj clears the walls."""
+    """Over the container, half obj's width from its middle toward one corner (at most a quarter of
+    the container, and 1 cm inside its walls), the tool an object's height plus 3 cm above the rim
+    so whatever holds obj clears the walls; one height more for each full round of the corners."""
     box = get_obj_bbox(container)
     size = get_obj_size(obj)
     if is_table(container):
         target = get_empty_floor_xy(obj)
     else:
-        signs = [[-1, -1], [1, 1], [-1, 1], [1, -1]][slot % 4]
+        signs = [[-1, -1], [-1, 1], [1, -1], [1, 1]][slot % 4]
         target = []
         for axis in range(2):
             span = box[1][axis] - box[0][axis]
-            offset = max(0.0, min(size[axis] / 2, (span - size[axis]) / 2 - 0.01))
+            offset = max(0.0, min(span / 4, size[axis] / 2, (span - size[axis]) / 2 - 0.01))
             target.append((box[0][axis] + box[1][axis]) / 2 + signs[axis] * offset)
-    return [target[0], target[1], box[1][2] + 0.03 + size[2]]
+    return [target[0], target[1], box[1][2] + 0.03 + size[2] * (1 + slot // 4)]
 ''',
     "place_position": '''
 def place_position(obj, support):
-    """1 cm above the support: a free spot on the table, or over the support's footprint."""
+    """5 mm above the support (tall figures tip when dropped further): a free spot on the table, or
+    over the support's footprint."""
     box = get_obj_bbox(support)
     size = get_obj_size(obj)
     if is_table(support):
@@ -59,7 +61,7 @@ def place_position(obj, support):
                 target.append(pos[axis])
             else:
                 target.append((box[0][axis] + box[1][axis]) / 2)
-    return [target[0], target[1], box[1][2] + 0.01 + HOLD]
+    return [target[0], target[1], box[1][2] + 0.005 + HOLD]
 ''',
     "toward": '''
 def toward(start, end):
@@ -78,6 +80,35 @@ def distance_along(start, end):
     a = get_obj_pos(start)
     b = get_obj_pos(end)
     return max(abs(b[0] - a[0]), abs(b[1] - a[1]))
+''',
+    "paddle_start": '''
+def paddle_start(obj, goal):
+    """Behind obj as seen from goal, 1.5 cm off its side, h/1.3 below its top: where closed fingers
+    start a push."""
+    pos = get_obj_pos(obj)
+    aim = get_obj_pos(goal)
+    size = get_obj_size(obj)
+    axis = 1 if abs(aim[1] - pos[1]) >= abs(aim[0] - pos[0]) else 0
+    side = 1 if aim[axis] > pos[axis] else -1
+    start = [pos[0], pos[1], get_obj_bbox(obj)[1][2] - size[2] / 1.3]
+    start[axis] = pos[axis] - side * (size[axis] / 2 + 0.015)
+    return start
+''',
+    "paddle_angle": '''
+def paddle_angle(obj, goal):
+    """The tool yaw that lays the closed fingers across the push (along x for a push along y)."""
+    pos = get_obj_pos(obj)
+    aim = get_obj_pos(goal)
+    return 1.5707963 if abs(aim[1] - pos[1]) >= abs(aim[0] - pos[0]) else 0.0
+''',
+    "paddle_travel": '''
+def paddle_travel(obj, goal):
+    """From the start behind obj to 2 cm past the goal's centre."""
+    pos = get_obj_pos(obj)
+    aim = get_obj_pos(goal)
+    size = get_obj_size(obj)
+    axis = 1 if abs(aim[1] - pos[1]) >= abs(aim[0] - pos[0]) else 0
+    return abs(aim[axis] - pos[axis]) + size[axis] / 2 + 0.015 + 0.02
 ''',
     "is_lid": '''
 def is_lid(part):
@@ -146,6 +177,9 @@ HELPERS: Mapping[str, tuple[str, ...]] = MappingProxyType(
         "place_position": ("is_table",),
         "toward": (),
         "distance_along": (),
+        "paddle_start": (),
+        "paddle_angle": (),
+        "paddle_travel": (),
         "is_lid": (),
         "body_under": (),
         "swing_target": ("body_under",),

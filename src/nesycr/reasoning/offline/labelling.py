@@ -3,11 +3,14 @@
 Effects are exactly the state difference. Preconditions are what must hold for that change
 to be possible at all, chosen by rule rather than copied from the whole state:
 
-* every atom the action deletes held before, and no atom it adds did (effect consistency);
+* every atom the action deletes held before, and no atom it adds did (effect consistency),
+  except that leaving an object the tool enclosed is a side effect, not a prerequisite;
 * the end effector's status and marker atoms (open/closed, active/inactive, which tool);
 * whatever the end effector holds, and what it encloses when that object is involved;
 * an action that brings the tool to an object while it is at no object says so (the
   motion to a handle leaves no atom of its own, so it is merged into the grasp);
+* an action done with an empty hand needs the hand empty (opening the fingers to push a
+  piece is not opening them on a held cube);
 * nothing rests on an object the action grasps, encloses, moves, opens or closes;
 * putting something into a container needs that container, and any lid or drawer the
   demonstration opened just before or closed just after filling it, not closed.
@@ -20,7 +23,16 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from nesycr.errors import ReasonerError
-from nesycr.reasoning.offline.families import GRIPPER, HOLD, NEAR, OPENNESS, PHYSICAL, STATUS, SUCTION
+from nesycr.reasoning.offline.families import (
+    GRIPPER,
+    HOLD,
+    NEAR,
+    OPENNESS,
+    PHYSICAL,
+    STATUS,
+    SUCTION,
+    state_family,
+)
 from nesycr.reasoning.offline.naming import action_name
 from nesycr.reasoning.offline.roles import Roles, closers, state_changes
 from nesycr.symbolic.atoms import Atom, Condition, Forall, Literal, State
@@ -40,9 +52,9 @@ def nothing_on(obj: str) -> Forall:
     return Forall(CLEAR_VARIABLE, "thing", (Literal(Atom("OnTopOf", (CLEAR_VARIABLE, obj)), False),))
 
 
-def free_of(near: str) -> Forall:
-    """(forall (?o - thing) (not (near ?o))): the tool is at no object (so it can go to any)."""
-    return Forall(CLEAR_VARIABLE, "thing", (Literal(Atom(near, (CLEAR_VARIABLE,)), False),))
+def free_of(relation: str) -> Forall:
+    """(forall (?o - thing) (not (relation ?o))): the tool encloses, or holds, nothing."""
+    return Forall(CLEAR_VARIABLE, "thing", (Literal(Atom(relation, (CLEAR_VARIABLE,)), False),))
 
 
 def literal_key(roles: Roles, literal: Literal) -> tuple[object, ...]:
@@ -63,6 +75,17 @@ def acted_on(added: frozenset[Atom], removed: frozenset[Atom]) -> set[str]:
     return out
 
 
+def _left_behind(atom: Atom, changed: frozenset[Atom]) -> bool:
+    """The tool stopped enclosing an object that nothing else in the step concerns.
+
+    Going to the next object ends the alignment with the last one as a side effect; that
+    last object is not a prerequisite of the move, so it is deleted but not required.
+    """
+    return atom.predicate in NEAR and not any(
+        other != atom and atom.args[0] in other.args for other in changed
+    )
+
+
 def label(
     before: State,
     after: State,
@@ -76,7 +99,7 @@ def label(
             "drop no-change keyframes before labelling"
         )
     involved = {x for a in added | removed for x in a.args}
-    pre: set[Condition] = {Literal(a) for a in removed}
+    pre: set[Condition] = {Literal(a) for a in removed if not _left_behind(a, added | removed)}
     pre.update(Literal(a, False) for a in added)
     for atom in before - removed:
         if (
@@ -89,6 +112,9 @@ def label(
         for atom in added:
             if atom.predicate in NEAR | HOLD:
                 pre.add(free_of(NEAR_OF[atom.predicate]))
+    family = state_family(before)
+    if family is not None and not any(a.predicate in HOLD for a in before):
+        pre.add(free_of(family.hold))
     for obj in acted_on(added, removed):
         if not any(a.predicate == "OnTopOf" and a.args[1] == obj for a in before):
             pre.add(nothing_on(obj))

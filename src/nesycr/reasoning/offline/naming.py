@@ -17,8 +17,24 @@ from nesycr.symbolic.atoms import Condition, Forall, Literal
 _SPLIT = re.compile(r"[^A-Za-z0-9]+")
 
 _VERBS = {
-    GRIPPER: {"approach": "Approach", "grasp": "Grasp", "release": "Release", "drag": "Sweep"},
-    SUCTION: {"approach": "AlignWith", "grasp": "AttachTo", "release": "Detach", "drag": "Drag"},
+    GRIPPER: {
+        "approach": "Approach",
+        "grasp": "Grasp",
+        "release": "Release",
+        "drag": "Sweep",
+        "engage": "Close",
+        "free": "Open",
+        "tool": "Gripper",
+    },
+    SUCTION: {
+        "approach": "AlignWith",
+        "grasp": "AttachTo",
+        "release": "Detach",
+        "drag": "Drag",
+        "engage": "Activate",
+        "free": "Deactivate",
+        "tool": "Vacuum",
+    },
 }
 
 
@@ -36,7 +52,8 @@ def action_kind(preconditions: Iterable[Condition], effects: Iterable[Literal]) 
     pre = [c for c in preconditions if not isinstance(c, Forall)]
     effects = tuple(effects)
     used = {lit.atom.predicate for lit in (*pre, *effects)}
-    family = next(iter(families_in(used)), GRIPPER) if len(families_in(used)) == 1 else GRIPPER
+    found = families_in(used)
+    family = next(iter(found)) if len(found) == 1 else GRIPPER
     verbs = _VERBS[family]
     added = [e.atom for e in effects if e.positive]
     removed = [e.atom for e in effects if not e.positive]
@@ -71,6 +88,9 @@ def action_kind(preconditions: Iterable[Condition], effects: Iterable[Literal]) 
             obj = atom.args[0]
             verb = "Move" if obj in held else verbs["drag"] if obj in near else "Shift"
             return verb, camel(obj) + placed(obj)
+    for atom in added:
+        if atom.predicate in (family.engaged, family.free):
+            return verbs["engage" if atom.predicate == family.engaged else "free"], verbs["tool"]
     objects = dict.fromkeys(a for lit in effects for a in lit.atom.args)
     return "Change", "".join(camel(o) for o in objects)
 

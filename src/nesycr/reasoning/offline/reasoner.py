@@ -26,6 +26,7 @@ from nesycr.reasoning.offline.repair import (
     pool,
     redundancy_repair,
     subgoal_repair,
+    substitute_repair,
 )
 from nesycr.reasoning.offline.roles import Roles, infer_roles, operator_changes, state_changes
 from nesycr.reasoning.offline.search import DEFAULT_EFFORT, Effort, ground, typed_pools
@@ -62,6 +63,8 @@ class OfflineReasoner:
         self._usage: dict[str, StageUsage] = {stage: StageUsage() for stage in STAGES}
         self._labelling_roles: tuple[tuple[object, ...], Roles] | None = None
         """Roles of the demonstration being labelled, reused across its transitions."""
+        self._unanswered: dict[tuple[object, ...], str] = {}
+        """Requests the search found no repair for: being deterministic, it would fail again."""
 
     def _count(self, stage: str, started: float, failed: bool = False) -> None:
         spent = StageUsage(calls=1, seconds=time.perf_counter() - started, failures=int(failed))
@@ -109,10 +112,15 @@ class OfflineReasoner:
         return None
 
     def propose_patch(self, request: PatchRequest) -> Patch:
+        """A repair for the first inconsistency (see `repair`); the same unanswerable question fails fast."""
         started = time.perf_counter()
+        key = (request.executed, request.failing, request.remaining, request.state, request.violated)
         try:
+            if key in self._unanswered:
+                raise ReasonerError(f"{self._unanswered[key]} (the same request as before)")
             repair = self._repair(request)
-        except ReasonerError:
+        except ReasonerError as exc:
+            self._unanswered.setdefault(key, str(exc))
             self._count("propose_patch", started, failed=True)
             raise
         self._count("propose_patch", started)
@@ -176,7 +184,11 @@ class OfflineReasoner:
         if request.failing is None:
             found = goal_repair(ctx, request.unmet_goal)
         else:
-            found = insertion_repair(ctx, request.violated) or subgoal_repair(ctx, request.violated)
+            found = (
+                insertion_repair(ctx, request.violated)
+                or substitute_repair(ctx)
+                or subgoal_repair(ctx, request.violated)
+            )
         if found:
             return found
         what = (

@@ -6,8 +6,11 @@
    in the target changes nothing; delete it (with the neighbours it makes pointless).
 3. Missing prerequisite: search for a short sequence that restores the violated literals,
    inserted at the latest point before the failing action from which the procedure then
-   runs past it. When no such sequence is short enough, restore one precondition of an
-   action that would restore them (a subgoal), so the next round can finish the job.
+   runs past it.
+4. Equivalent outcome: replace the failing stretch by a short sequence that reaches what
+   it was for (its net additions) in the target.
+5. Subgoal: when nothing above is short enough, restore one precondition of an action
+   that would restore the violated literals, so the next round can finish the job.
 """
 
 from __future__ import annotations
@@ -150,6 +153,38 @@ def insertion_repair(ctx: SearchContext, violated: Sequence[Literal]) -> Repair 
         found = breadth_first(ctx.states[k], violated, ctx.actions, ctx.max_depth, ctx.typing, accept, ctx.effort)
         if found:
             return _insert(ctx, k, found, f"restores {', '.join(map(str, violated))}")
+    return None
+
+
+def substitute_repair(ctx: SearchContext) -> Repair | None:
+    """Reach what the failing stretch was for by other means (the paper's "equivalent outcome").
+
+    For the failing action and the few after it, in growing stretches, search from the
+    current state for the stretch's net additions; accept when the action after the
+    stretch can then run. A demonstrated step that only made sense in the source scene
+    (lifting a block off the block it sat on there) is replaced by one that fits here.
+    """
+    start = ctx.states[ctx.failing]
+    for j in range(ctx.failing, min(len(ctx.procedure), ctx.failing + WINDOW)):
+        added, _ = net_effect(ctx.procedure[ctx.failing : j + 1])
+        goal = tuple(Literal(a) for a in sorted(added - start))
+        if not goal:
+            continue
+        after = ctx.procedure[j + 1 : j + 2]
+
+        def accept(state: State, _path: tuple[Operator, ...], after: tuple[Operator, ...] = after) -> bool:
+            return rollout(state, after, (), ctx.typing).valid
+
+        found = breadth_first(start, goal, ctx.actions, ctx.max_depth, ctx.typing, accept, ctx.effort)
+        if found:
+            old = ctx.procedure[ctx.failing : j + 1]
+            return Repair(
+                ctx.failing,
+                old,
+                found,
+                f"equivalent outcome: {', '.join(op.name for op in old)} replaced by {len(found)} "
+                f"action(s) that make {', '.join(map(str, goal))} true here",
+            )
     return None
 
 
