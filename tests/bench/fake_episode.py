@@ -36,3 +36,10 @@ def exploding_episode(job: EpisodeJob) -> EpisodeResult:
     if job.episode_id == 2:
         os._exit(9)
     return fake_episode(job)
+
+
+def hanging_episode(job: EpisodeJob) -> EpisodeResult:
+    if job.episode_id == 0:
+        while True:
+            time.sleep(0.01)
+    return fake_episode(job)

@@ -114,3 +114,14 @@ def test_report_writes_tables_and_plots(tmp_path):
     assert "Obstruction & Affordance" in md and "| nesycr |" in md and "| control |" in md
     assert files["success_plot"].stat().st_size > 5000
     assert "PD_reference" in files["csv"].read_text()
+
+
+@pytest.mark.parametrize("workers", [0, 1])
+def test_a_hung_episode_is_stopped_and_recorded(tmp_path, workers):
+    jobs = make_jobs(2)
+    results = run_bench(jobs, tmp_path / "run", workers=workers, function="fake_episode:hanging_episode",
+                        episode_timeout=0.5, show_progress=False)
+    assert sorted(r.key for r in results) == sorted(j.key for j in jobs)
+    hung = [r for r in results if r.episode_id == 0]
+    assert len(hung) == 2 and all(r.errors[0].kind == "EpisodeTimeout" for r in hung)
+    assert all(not r.errors for r in results if r.episode_id == 1)

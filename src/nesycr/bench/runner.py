@@ -10,12 +10,14 @@ from __future__ import annotations
 
 import importlib
 import multiprocessing
+import signal
 import time
 import traceback
 from collections import deque
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
+from contextlib import contextmanager
 from pathlib import Path
 
 from rich.progress import (
@@ -34,6 +36,8 @@ from nesycr.errors import BenchError
 
 EpisodeFunction = Callable[[EpisodeJob], EpisodeResult]
 DEFAULT_EPISODE_FUNCTION = "nesycr.bench.episode:run_episode"
+DEFAULT_EPISODE_TIMEOUT = 1800.0
+"""Seconds one episode may take before it is stopped and recorded as failed (a hung search)."""
 
 
 def resolve_function(spec: str) -> EpisodeFunction:
@@ -72,11 +76,42 @@ def _axis_density(name: str) -> tuple[str, str]:
         return "", ""
 
 
-def guarded_call(spec: str, job: EpisodeJob) -> EpisodeResult:
-    """Run one episode; whatever it raises becomes that episode's recorded failure."""
+class EpisodeTimeout(BaseException):
+    """Raised in the episode's thread when it runs past its time limit.
+
+    A BaseException, like KeyboardInterrupt, so that no stage's error handling inside the
+    episode mistakes it for that stage's own failure and carries on.
+    """
+
+
+def _on_alarm(signum: int, frame: object) -> None:
+    raise EpisodeTimeout
+
+
+@contextmanager
+def time_limit(seconds: float | None) -> Iterator[None]:
+    """Interrupt the calling (main) thread after `seconds` of wall-clock time; None: no limit."""
+    if seconds is None:
+        yield
+        return
+    previous = signal.signal(signal.SIGALRM, _on_alarm)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+
+
+def guarded_call(spec: str, job: EpisodeJob, timeout: float | None = None) -> EpisodeResult:
+    """Run one episode; whatever it raises, or a run past `timeout`, becomes its recorded failure."""
     start = time.perf_counter()
     try:
-        result = resolve_function(spec)(job)
+        with time_limit(timeout):
+            result = resolve_function(spec)(job)
+    except EpisodeTimeout:
+        message = f"the episode ran past its limit of {timeout:.0f} s and was stopped"
+        return failure_result(job, "episode", "EpisodeTimeout", message, time.perf_counter() - start)
     except Exception as exc:  # the episode's line must exist whatever went wrong
         tail = "".join(traceback.format_exception_only(type(exc), exc)).strip()
         return failure_result(job, "episode", type(exc).__name__, tail, time.perf_counter() - start)
@@ -118,6 +153,7 @@ def run_bench(
     workers: int = 1,
     resume: bool = False,
     function: str = DEFAULT_EPISODE_FUNCTION,
+    episode_timeout: float | None = DEFAULT_EPISODE_TIMEOUT,
     show_progress: bool = True,
     on_result: Callable[[EpisodeResult], None] | None = None,
 ) -> list[EpisodeResult]:
@@ -152,21 +188,25 @@ def run_bench(
         task = progress.add_task("episodes", total=len(jobs), completed=done_before, sr="-")
         if workers <= 0:
             for job in pending:
-                record(guarded_call(function, job))
+                record(guarded_call(function, job, episode_timeout))
         else:
-            _run_in_pool(pending, function, workers, record)
+            _run_in_pool(pending, function, workers, record, episode_timeout)
     return read_results(run_dir / "results.jsonl")[0]
 
 
 def _run_in_pool(
-    pending: Sequence[EpisodeJob], function: str, workers: int, record: Callable[[EpisodeResult], None]
+    pending: Sequence[EpisodeJob],
+    function: str,
+    workers: int,
+    record: Callable[[EpisodeResult], None],
+    timeout: float | None,
 ) -> None:
     queue = deque(pending)
     suspects: set[str] = set()
     while queue:
         # A job that was in flight when a worker died runs alone next, so a second death is its own.
         solo = queue[0].key in suspects
-        broken = _drain(queue, function, 1 if solo else min(workers, len(queue)), record, solo)
+        broken = _drain(queue, function, 1 if solo else min(workers, len(queue)), record, solo, timeout)
         for job in reversed(broken):
             if job.key in suspects:
                 message = "the worker process died running this episode"
@@ -182,6 +222,7 @@ def _drain(
     size: int,
     record: Callable[[EpisodeResult], None],
     solo: bool,
+    timeout: float | None,
 ) -> list[EpisodeJob]:
     """Run jobs from the queue until it is empty (or one job, when solo); return the jobs lost
     to a broken pool."""
@@ -192,7 +233,7 @@ def _drain(
         while queue and len(in_flight) < size and budget:
             job = queue.popleft()
             budget -= 1
-            in_flight[pool.submit(guarded_call, function, job)] = job
+            in_flight[pool.submit(guarded_call, function, job, timeout)] = job
         while in_flight:
             finished, _ = wait(in_flight, return_when=FIRST_COMPLETED)
             lost: list[EpisodeJob] = []
@@ -207,5 +248,5 @@ def _drain(
             while queue and len(in_flight) < size and budget:
                 job = queue.popleft()
                 budget -= 1
-                in_flight[pool.submit(guarded_call, function, job)] = job
+                in_flight[pool.submit(guarded_call, function, job, timeout)] = job
     return []

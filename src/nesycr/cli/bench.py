@@ -31,6 +31,9 @@ def bench_command(
     workers: Annotated[int, typer.Option(help="Worker processes (default: one per core; 0 runs inline).")] = -1,
     out: Annotated[Path, typer.Option(help="Run folder (results.jsonl, run.json, demos).")] = Path("runs/bench"),
     resume: Annotated[bool, typer.Option(help="Continue a run that was stopped.")] = False,
+    episode_timeout: Annotated[
+        float, typer.Option(help="Seconds before a hung episode is stopped and recorded as failed.")
+    ] = 1800.0,
     reasoner: Annotated[str, typer.Option(help="offline or llm.")] = "offline",
     model: Annotated[str | None, typer.Option(help="Model name for --reasoner llm.")] = None,
     base_url: Annotated[str | None, typer.Option(help="OpenAI-compatible endpoint for --reasoner llm.")] = None,
@@ -66,7 +69,7 @@ def bench_command(
         )
         n_workers = (os.cpu_count() or 1) if workers < 0 else workers
         console.print(f"{len(jobs)} episodes, {n_workers} worker(s), results in {out}/results.jsonl")
-        results = run_bench(jobs, out, workers=n_workers, resume=resume)
+        results = run_bench(jobs, out, workers=n_workers, resume=resume, episode_timeout=episode_timeout)
     except NesycrError as exc:
         console.print(f"[red]error:[/] {exc}")
         raise typer.Exit(2) from exc
