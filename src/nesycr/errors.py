@@ -116,3 +116,9 @@ class SandboxError(PolicyError):
 
 class BenchError(NesycrError):
     """A benchmark run that cannot proceed (bad run folder, mismatched resume)."""
+
+
+UNRECOVERABLE: tuple[type[ReasonerError], ...] = (ReplayMissError,)
+"""Reasoner failures that asking again cannot mend: a replay miss stays a miss, so a stage
+that re-asks after a bad answer lets it end the run at once. A failing server is not here:
+it may recover, so its failures are recorded and the exploration goes on within budget."""

@@ -16,7 +16,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from nesycr.embodiment import Embodiment
-from nesycr.errors import PatchError, ReasonerError, SymbolicError
+from nesycr.errors import UNRECOVERABLE, PatchError, ReasonerError, SymbolicError
 from nesycr.methods.patching import apply_patch
 from nesycr.methods.world_model import SymbolicWorldModel
 from nesycr.reasoning.protocol import Image, PatchAttempt, PatchRequest, Reasoner
@@ -127,6 +127,8 @@ def adapt(
             anchor = len(procedure) if failing is None else failing
             patched = apply_patch(procedure, patch, anchor, world_model.predicates).procedure
             following = rollout(target_state, patched, goal, typing)
+        except UNRECOVERABLE:
+            raise
         except (ReasonerError, PatchError, SymbolicError) as exc:
             verdict = f"{_kind(exc)}: {exc}"
         else:

@@ -15,7 +15,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from nesycr.errors import ReasonerError, SymbolicError
+from nesycr.errors import UNRECOVERABLE, ReasonerError, SymbolicError
 from nesycr.methods.goal import default_goal
 from nesycr.reasoning.protocol import GoalRequest, Image, Reasoner, TransitionRequest
 from nesycr.symbolic.atoms import Literal, State
@@ -133,6 +133,8 @@ def build_world_model(
             )
             try:
                 op = reasoner.label_transition(request)
+            except UNRECOVERABLE:
+                raise
             except ReasonerError as exc:
                 trace.append(LabelAttempt(t, attempt, None, f"reasoner error: {exc}"))
                 feedback = f"the previous answer could not be used: {exc}"
