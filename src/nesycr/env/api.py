@@ -280,10 +280,15 @@ class PrimitiveAPI:
             self.keyframe_hook(ActionCall(name, tuple(arguments.items())))
 
     def _object_yaw(self, obj_name: str, box: np.ndarray) -> float:
-        """Free objects: their body yaw. Handles: close the fingers across the bar's narrow side."""
+        """Free objects: their body yaw. Handles: the hand's long side along the bar.
+
+        The handle grasp is a leash, not a finger grasp, so the yaw only decides what the hand
+        touches: turned across the bar, its long side reaches into the lid or the cabinet face
+        and stops the lid from swinging or the drawer from sliding.
+        """
         if self.world.scene_object(obj_name).kind.is_handle:
             extent = box[1] - box[0]
-            return 0.0 if extent[0] >= extent[1] else math.pi / 2
+            return math.pi / 2 if extent[0] >= extent[1] else 0.0
         return self.world.body_yaw(obj_name)
 
     def _refusal(self, obj_name: str, box: np.ndarray) -> str | None:
