@@ -19,7 +19,7 @@ import numpy as np
 from nesycr.embodiment import Embodiment
 from nesycr.env.api_spec import MOVE_DIRECTIONS, primitives_for
 from nesycr.env.interfaces import ObjectKind
-from nesycr.env.motion import MotionTiming, execute, plan_path
+from nesycr.env.motion import MotionTiming, Segment, execute, plan_path
 from nesycr.env.robot.kinematics import approach_direction, check_pointing, tool_rotation, tool_yaw
 from nesycr.env.world import FLOOR_TOP, World
 from nesycr.errors import EmbodimentError, InvalidArgumentError, MotionError, NoFreeSpaceError
@@ -34,6 +34,13 @@ OPEN_TIME = 0.3
 VACUUM_TIME = 0.3
 CLEARANCE_SHARES = (1.0, 0.75, 0.5, 0.25)
 """Above a target near the edge of the reach the full lift clearance may be out of reach: try less."""
+SYMMETRIC_KINDS = frozenset({ObjectKind.CUBE, ObjectKind.CYLINDER, ObjectKind.PIECE})
+"""Square or round footprints: a quarter turn of the hand grasps them just as well."""
+FINGER_REACH = (0.04, 0.05, 0.06)
+"""Distances from the tool axis along the finger slide axis that the open fingers occupy (m)."""
+FINGER_HALF_WIDTH = 0.01
+FINGER_HEIGHTS = (-0.005, 0.015, 0.035)
+"""Heights above the tool point where the open fingers are tested for neighbours (m)."""
 _COUNTERPART = {
     "open_gripper": "deactivate_vacuum",
     "close_gripper": "activate_vacuum",
@@ -178,8 +185,8 @@ class PrimitiveAPI:
         axis = int(np.argmax(np.abs(direction)))
         centre, half = box.mean(axis=0), (box[1] - box[0]) / 2.0
         target = centre + (depth - half[axis]) * direction
-        angle = self._object_yaw(obj_name, box) if self.embodiment is Embodiment.GRIPPER and pointing_to == "down" \
-            else 0.0
+        angle = self._grasp_yaw(obj_name, box, target) if self.embodiment is Embodiment.GRIPPER \
+            and pointing_to == "down" else 0.0
         self._move_to(target, pointing_to, 0.12, angle)
         self._record("move_gripper_to", obj_name=obj_name, depth=depth, pointing_to=pointing_to)
 
@@ -291,6 +298,36 @@ class PrimitiveAPI:
             return math.pi / 2 if extent[0] >= extent[1] else 0.0
         return self.world.body_yaw(obj_name)
 
+    def _grasp_yaw(self, obj_name: str, box: np.ndarray, target: np.ndarray) -> float:
+        """The object's yaw, or a quarter turn of it for a square or round object when the open
+        fingers would land on fewer neighbours that way (a piece in a narrow tray, a cube by a wall)."""
+        yaw = self._object_yaw(obj_name, box)
+        if self.world.scene_object(obj_name).kind not in SYMMETRIC_KINDS:
+            return yaw
+        candidates = (yaw, yaw + math.pi / 2)
+        hits = [self._finger_hits(obj_name, target, candidate) for candidate in candidates]
+        return candidates[int(np.argmin(hits))]
+
+    def _finger_hits(self, obj_name: str, target: np.ndarray, yaw: float) -> int:
+        """How many points of the two open fingers, with the tool at `target`, lie in other objects."""
+        slide = tool_rotation("down", yaw)[:, 1]
+        side = np.array([-slide[1], slide[0], 0.0])
+        offsets = [
+            sign * reach * slide + across * side
+            for sign in (-1.0, 1.0)
+            for reach in FINGER_REACH
+            for across in (-FINGER_HALF_WIDTH, 0.0, FINGER_HALF_WIDTH)
+        ]
+        points = np.array([target + offset + [0.0, 0.0, dz] for offset in offsets for dz in FINGER_HEIGHTS])
+        count = 0
+        for name in self.world.object_names:
+            other = self.world.scene_object(name)
+            if name == obj_name or other.kind is ObjectKind.FLOOR or self.world.in_hand(name):
+                continue
+            other_box = self.world.aabb(name)
+            count += int(np.sum(np.all((points >= other_box[0]) & (points <= other_box[1]), axis=1)))
+        return count
+
     def _refusal(self, obj_name: str, box: np.ndarray) -> str | None:
         """The reference's feasibility rules; the reason when the target is refused."""
         kind = self.world.scene_object(obj_name).kind
@@ -349,6 +386,7 @@ class PrimitiveAPI:
             # The round cup looks the same at any yaw: the requested one first, then quarter turns.
             yaws = [angle + t for t in (0.0, math.pi, math.pi / 2, -math.pi / 2)]
         first_error: MotionError | None = None
+        fallback: list[Segment] | None = None
         for yaw in yaws:
             rotation = tool_rotation(pointing_to, yaw)
             try:
@@ -371,12 +409,23 @@ class PrimitiveAPI:
             except MotionError as error:
                 first_error = first_error or error
                 continue
-            execute(self.world, segments, self.timing)
-            self._pointing = pointing_to
-            self._moved = True
+            if not all(segment.straight for segment in segments):
+                # A yaw whose path is straight all the way is preferred: a direct joint move swings
+                # the hand in a curve that can knock over what stands near the target.
+                fallback = fallback or segments
+                continue
+            self._execute_move(segments, pointing_to)
+            return
+        if fallback is not None:
+            self._execute_move(fallback, pointing_to)
             return
         assert first_error is not None
         raise first_error
+
+    def _execute_move(self, segments: list[Segment], pointing_to: str) -> None:
+        execute(self.world, segments, self.timing)
+        self._pointing = pointing_to
+        self._moved = True
 
     def _reachable_clearance(
         self, point: np.ndarray, direction: np.ndarray, rotation: np.ndarray, wanted: float

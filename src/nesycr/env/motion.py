@@ -48,6 +48,9 @@ class Segment:
     joints: tuple[np.ndarray, ...]
     goal_pos: np.ndarray
     tool_length: float
+    straight: bool = True
+    """False when the straight tool path was not feasible and the joints move directly instead
+    (the tool then sweeps a curve that may pass through what lies near the path)."""
 
 
 def _slerp_rotation(start: np.ndarray, end: np.ndarray, s: float) -> np.ndarray:
@@ -88,7 +91,7 @@ def plan_segment(
         result = chain.solve_from(pos, rot, q, iterations=60)
         if result.position_error > 2e-3 or result.rotation_error > 2e-2 or np.max(np.abs(result.q - q)) > 0.6:
             # The straight path crosses a limit or a singularity: fall back to the direct joint move.
-            return Segment((start_q, final), goal_pos, length)
+            return Segment((start_q, final), goal_pos, length, straight=False)
         q = result.q
         joints.append(q)
     return Segment(tuple(joints), goal_pos, length)

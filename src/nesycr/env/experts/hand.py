@@ -15,6 +15,11 @@ from typing import Protocol
 from nesycr.embodiment import Embodiment
 from nesycr.env.experts.space import free_spot
 
+NEIGHBOUR_RANGE = 0.06
+"""A neighbour's footprint this close to the object's centre may meet an open finger (m)."""
+FINGER_REACH = 0.05
+"""Distance from the tool axis to the middle of an open finger (m)."""
+FINGER_DIRECTIONS = 8
 DROP_CLEARANCE = 0.01
 """How far above its support an object is let go (facts §3: support top + h/2 + 0.01)."""
 
@@ -138,6 +143,34 @@ class Hand:
         self.move_to(name, self.height(name) * depth_fraction)
         self.take()
 
+    def pick_clear_of_neighbours(self, name: str, depth_fraction: float = 0.5) -> None:
+        """As `pick`, but with a neighbour close by, close the fingers along the freest direction.
+
+        Open, the fingers reach about 6 cm from the tool axis; five cubes on a 5 cm circle
+        stand 6 cm apart, so closing along the cube's own faces (what move_gripper_to does)
+        often lands a finger on a neighbour and knocks it askew. Then the fingers go along
+        whichever of eight directions keeps them farthest from everything else; the weld
+        takes the object at any angle once the pads touch it. Suction: plain `pick`.
+        """
+        x, y, _ = self.api.get_obj_pos(name)
+        others = [self.api.get_obj_bbox(o) for o in self.api.get_obj_names() if o not in (name, "floor")]
+        nearest = min((_distance_xy((x, y), box) for box in others), default=math.inf)
+        if self.suction or nearest > NEIGHBOUR_RANGE:
+            self.pick(name, depth_fraction)
+            return
+        best_angle, best_gap = 0.0, -1.0
+        for k in range(FINGER_DIRECTIONS):
+            angle = k * math.pi / FINGER_DIRECTIONS
+            axis = (-math.sin(angle), math.cos(angle))
+            gap = min(
+                _distance_xy((x + s * FINGER_REACH * axis[0], y + s * FINGER_REACH * axis[1]), box)
+                for s in (-1.0, 1.0)
+                for box in others
+            )
+            if gap > best_gap + 1e-3:
+                best_angle, best_gap = angle, gap
+        self.pick_at_angle(name, best_angle, depth_fraction)
+
     def pick_at_angle(self, name: str, angle: float, depth_fraction: float = 0.5) -> None:
         """As `pick`, with the tool yaw given: at 0 the fingers close along y, at pi/2 along x."""
         x, y, _ = self.api.get_obj_pos(name)
@@ -155,3 +188,10 @@ class Hand:
         xy = free_spot(self.api, name)
         self.pick(name, depth_fraction)
         self.place(name, xy, self.top("floor"))
+
+
+def _distance_xy(point: tuple[float, float], box: list[list[float]]) -> float:
+    """Distance in the table plane from a point to a box's footprint (0 inside it)."""
+    dx = max(box[0][0] - point[0], 0.0, point[0] - box[1][0])
+    dy = max(box[0][1] - point[1], 0.0, point[1] - box[1][1])
+    return math.hypot(dx, dy)

@@ -41,7 +41,7 @@ def solve_pick_place(hand: Hand, task: PickPlaceTask) -> None:
     for index, cube in enumerate(task.goal_objects):
         for above in cubes_above(hand, cube, task.goal_objects):
             hand.clear_to_floor(above)
-        hand.pick(cube)
+        hand.pick_clear_of_neighbours(cube)
         centre = api.get_obj_pos(task.container)
         dx, dy = slots[index % len(slots)]
         layer = index // len(slots)

@@ -265,6 +265,9 @@ class _Writer:
                 "writer moves one object per operator"
             )
         if not movers:
+            shifted = self._shifted_on(index, op)
+            if shifted is not None:
+                step.lines.append(f'# "{shifted}" is on its way: the next step pushes it to where it ends up')
             return None
         if self.tool.closed_empty:
             self._paddle(op, movers[0], relations, step)
@@ -272,6 +275,16 @@ class _Writer:
         self._grasp(index, movers[0], step)
         self._carry(index, op, movers[0], step, letting_go=True)
         return "coarse"
+
+    def _shifted_on(self, index: int, op: Operator) -> str | None:
+        """The object a closed, empty tool has started to push: taken off its support here, it
+        arrives somewhere in the next operator (the observer caught the push half way)."""
+        if not self.tool.closed_empty or index + 1 >= len(self.procedure):
+            return None
+        following = self.procedure[index + 1]
+        left = sorted({a.args[0] for a in op.delete if a.predicate in ("OnTopOf", "InsideOf")})
+        arriving = [obj for obj in left if _moves(following.add, obj)]
+        return arriving[0] if len(arriving) == 1 else None
 
     def _release_step(self, op: Operator, released: str | None, step: _Step) -> None:
         obj = released or self.tool.held
