@@ -15,7 +15,7 @@ from pathlib import Path
 from nesycr.bench.categories import split_config_name
 from nesycr.bench.jobs import EpisodeJob
 from nesycr.bench.renaming import alias_map, rename_names, rename_state, renamed_api
-from nesycr.bench.results import EpisodeResult, ErrorRecord, StageUsageRecord, SubtaskResult, dump_json
+from nesycr.bench.results import EpisodeResult, ErrorRecord, SubtaskResult, dump_json
 from nesycr.bench.timing import Stopwatch, TimedReasoner
 from nesycr.env.api import PrimitiveAPI
 from nesycr.env.api_spec import api_reference
@@ -222,19 +222,7 @@ def _execute_episode(job: EpisodeJob, limits: Limits | None, render: bool, scrat
         demo_goal_sequence=run.demonstration.result.goal_sequence if run.demonstration else (),
         errors=tuple(run.errors),
         timings=seconds,
-        reasoner_usage={
-            stage: StageUsageRecord(
-                calls=u.calls,
-                input_tokens=u.input_tokens,
-                output_tokens=u.output_tokens,
-                seconds=u.seconds,
-                reasks=u.reasks,
-                failures=u.failures,
-                cached=u.cached,
-                retries=u.retries,
-            )
-            for stage, u in usage.items()
-        },
+        reasoner_usage=dict(usage),
         adaptation={
             "converged": spec.converged,
             "budget": spec.budget,

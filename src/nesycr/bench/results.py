@@ -16,6 +16,7 @@ from typing import Any, Literal
 from pydantic import BaseModel, ConfigDict, Field
 
 from nesycr.errors import BenchError
+from nesycr.reasoning.protocol import StageUsage
 
 SubtaskOutcome = Literal["full_success", "partial_success", "fail"]
 SUCCESS_OUTCOMES = frozenset({"full_success", "partial_success"})
@@ -36,19 +37,6 @@ class ErrorRecord(BaseModel):
     stage: str
     kind: str
     message: str
-
-
-class StageUsageRecord(BaseModel):
-    model_config = ConfigDict(frozen=True)
-
-    calls: int = 0
-    input_tokens: int = 0
-    output_tokens: int = 0
-    seconds: float = 0.0
-    reasks: int = 0
-    failures: int = 0
-    cached: int = 0
-    retries: int = 0
 
 
 class EpisodeResult(BaseModel):
@@ -72,7 +60,8 @@ class EpisodeResult(BaseModel):
     demo_goal_sequence: tuple[str, ...] = ()
     errors: tuple[ErrorRecord, ...] = ()
     timings: dict[str, float] = Field(default_factory=dict)
-    reasoner_usage: dict[str, StageUsageRecord] = Field(default_factory=dict)
+    reasoner_usage: dict[str, StageUsage] = Field(default_factory=dict)
+    """Per reasoner stage: calls, tokens, seconds, re-asks (the protocol's own record, validated)."""
     adaptation: dict[str, Any] = Field(default_factory=dict)
     policy_status: str = ""
 
