@@ -357,3 +357,19 @@ def test_fingers_closed_on_nothing_push_from_behind_like_a_paddle() -> None:
     assert start == pytest.approx([0.35, 0.2 + 0.009 + 0.015, 0.57 - 0.04 / 1.3])
     assert yaw == pytest.approx(1.5707963)
     assert calls[2][1] == ("left", pytest.approx(0.087 + 0.009 + 0.015 + 0.02))
+
+
+def test_a_paddle_push_the_observer_caught_half_way_is_one_push() -> None:
+    close = make_op("CloseFingers", pre=("GripperOpen",), add=("GripperClosed",), rm=("GripperOpen",))
+    leave = make_op("ShiftRook", pre=("GripperClosed", "OnTopOf white_rook board"), rm=("OnTopOf white_rook board",))
+    arrive = make_op("ShiftRookIntoTray", pre=("GripperClosed",), add=("InsideOf white_rook left_chess_box",))
+    calls = run((close, leave, arrive), G, TABLETOP)
+    assert call_names(calls) == ["close_gripper", "move_to_position", "move_parallel"]
+    assert calls[2][1][0] == "left"
+
+
+def test_an_object_leaving_its_support_with_no_push_after_it_is_still_refused() -> None:
+    close = make_op("CloseFingers", pre=("GripperOpen",), add=("GripperClosed",), rm=("GripperOpen",))
+    leave = make_op("ShiftRook", pre=("GripperClosed",), rm=("OnTopOf white_rook board",))
+    message = _error((close, leave), G)
+    assert "ShiftRook" in message and "no motion" in message

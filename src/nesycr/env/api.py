@@ -36,11 +36,12 @@ CLEARANCE_SHARES = (1.0, 0.75, 0.5, 0.25)
 """Above a target near the edge of the reach the full lift clearance may be out of reach: try less."""
 SYMMETRIC_KINDS = frozenset({ObjectKind.CUBE, ObjectKind.CYLINDER, ObjectKind.PIECE})
 """Square or round footprints: a quarter turn of the hand grasps them just as well."""
-FINGER_REACH = (0.04, 0.05, 0.06)
+FINGER_REACH = (0.036, 0.048, 0.058)
 """Distances from the tool axis along the finger slide axis that the open fingers occupy (m)."""
-FINGER_HALF_WIDTH = 0.01
-FINGER_HEIGHTS = (-0.005, 0.015, 0.035)
-"""Heights above the tool point where the open fingers are tested for neighbours (m)."""
+FINGER_HALF_WIDTH = 0.009
+FINGER_HEIGHTS = (0.005, 0.02, 0.04)
+"""Heights above the tool point where the open fingers are tested for neighbours (the pads end
+at the tool point, the finger bodies reach about 6 cm up) (m)."""
 _COUNTERPART = {
     "open_gripper": "deactivate_vacuum",
     "close_gripper": "activate_vacuum",

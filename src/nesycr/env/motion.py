@@ -39,6 +39,11 @@ class MotionTiming:
     """Physics steps between two updates of the joint targets."""
     blocked_tolerance: float = 0.03
     """A tool further than this from its goal after settling was blocked (m)."""
+    settled_tolerance: float = 0.003
+    """After a motion the arm keeps settling until the tool is this close to its goal (m)..."""
+    max_extra_settle: float = 1.0
+    """...or this many more simulated seconds have passed: a big wrist turn can still be catching
+    up when the profile ends, and closing the fingers then pushes the object away."""
 
 
 @dataclass(frozen=True)
@@ -108,6 +113,11 @@ def plan_path(world: World, poses: Sequence[tuple[np.ndarray, np.ndarray]], timi
     return segments
 
 
+def _miss(world: World, goal: np.ndarray) -> float:
+    reached, _ = world.tool_pose()
+    return float(np.linalg.norm(reached - goal))
+
+
 def _ease(s: float) -> float:
     return 2.0 * s * s if s < 0.5 else 1.0 - 2.0 * (1.0 - s) ** 2
 
@@ -136,8 +146,14 @@ def execute(world: World, segments: Sequence[Segment], timing: MotionTiming) -> 
         last = index == len(segments) - 1
         world.step(max(1, round((timing.settle if last else timing.pause) / dt)))
     goal = segments[-1].goal_pos
+    miss = _miss(world, goal)
+    chunk = max(1, round(timing.settle / dt))
+    waited = 0.0
+    while miss > timing.settled_tolerance and waited < timing.max_extra_settle:
+        world.step(chunk)
+        waited += chunk * dt
+        miss = _miss(world, goal)
     reached, _ = world.tool_pose()
-    miss = float(np.linalg.norm(reached - goal))
     if miss > timing.blocked_tolerance:
         raise MotionError(
             f"the arm was blocked: the tool stopped {miss:.3f} m from its goal {np.round(goal, 3).tolist()} "

@@ -208,6 +208,9 @@ class _Writer:
             step.explained.add(Atom(fam.hold, (grasped[0],)))
             return grasped[0]
         if engages:
+            if index > 0 and Atom(fam.free) in self.procedure[index - 1].add:
+                # Closing right where something was let go would take hold of it again: rise first.
+                step.lines.append(f'move_parallel("up", {LIFT})')
             step.lines.append(ENGAGE_CALL[self.embodiment])
             self.tool.near, self.tool.closed_empty = None, True
         return None
