@@ -21,6 +21,8 @@ def test_run_on_the_embedded_defaults(tmp_path: Path) -> None:
     for heading in ("Demonstration", "Counterfactual adaptation", "Procedure: demonstrated", "Program", "Outcome"):
         assert heading in result.output
     assert "SR 1" in result.output
+    diff = result.output.split("Procedure: demonstrated")[1].split("Program")[0].splitlines()
+    assert any(line.startswith("-") for line in diff) and any(line.startswith("+") for line in diff), diff
     for name in ("specification.json", "program.py", "result.json", "outcome.json", "before_top.png", "after_top.png"):
         assert (out / name).is_file(), name
 

@@ -56,6 +56,7 @@ def test_artifacts_are_written(tmp_path: Path) -> None:
     assert run.result is not None and run.result.success, run.result
     spec = TaskSpecification.from_json((out / "specification.json").read_text())
     assert spec.procedure == run.specification.procedure
+    assert spec.demonstrated == run.specification.demonstrated and spec.demonstrated
     assert (out / "program.py").read_text().strip() == run.program.source.strip()
     assert json.loads((out / "result.json").read_text())["subtasks"]
     for view in ("top", "front", "back"):

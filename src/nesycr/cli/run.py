@@ -84,7 +84,7 @@ def show(console: Console, run: Any) -> None:
                         console.print(f"      {text}", markup=False, highlight=False)
             console.print(f"    verdict: {step.verdict}")
         console.rule("[bold]Procedure: demonstrated → adapted")
-        demonstrated = [op.name for op in getattr(spec, "demonstrated", ())]
+        demonstrated = [op.name for op in spec.demonstrated]
         console.print(_procedure_diff(demonstrated, [op.name for op in spec.procedure]), markup=False, highlight=False)
     if run.program is not None:
         console.rule("[bold]Program")

@@ -81,4 +81,5 @@ class NeSyCR:
             budget_used=result.used,
             converged=result.converged,
             method=self.name,
+            demonstrated=model.operators,
         )

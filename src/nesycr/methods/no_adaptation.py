@@ -30,4 +30,5 @@ class NoAdaptation(NeSyCR):
             budget_used=0,
             converged=check.success,
             method=self.name,
+            demonstrated=model.operators,
         )

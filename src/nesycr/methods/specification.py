@@ -38,6 +38,8 @@ class TaskSpecification:
     converged: bool = True
     """The adapted procedure is consistent in the target and reaches the goal (symbolically)."""
     method: str = ""
+    demonstrated: tuple[Operator, ...] = ()
+    """The procedure of the demonstration's world model, before adaptation: what `procedure` changed."""
 
     def to_json(self) -> str:
         return _SpecModel.from_spec(self).model_dump_json(indent=2)
@@ -138,6 +140,7 @@ class _SpecModel(_Strict):
     budget: int
     budget_used: int
     converged: bool
+    demonstrated: list[_OperatorModel] = []
 
     @classmethod
     def from_spec(cls, spec: TaskSpecification) -> _SpecModel:
@@ -152,6 +155,7 @@ class _SpecModel(_Strict):
             budget=spec.budget,
             budget_used=spec.budget_used,
             converged=spec.converged,
+            demonstrated=[_OperatorModel.of(op) for op in spec.demonstrated],
         )
 
     def to_spec(self, source: str) -> TaskSpecification:
@@ -170,4 +174,5 @@ class _SpecModel(_Strict):
             budget_used=self.budget_used,
             converged=self.converged,
             method=self.method,
+            demonstrated=tuple(op.to_operator(source) for op in self.demonstrated),
         )
