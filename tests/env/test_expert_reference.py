@@ -17,11 +17,12 @@ from nesycr.env.demonstration import record_demonstration
 
 CONFIGS = Path(__file__).resolve().parents[2] / ".." / "shared" / "benchmark" / "official-configs"
 SAMPLE_SIZE = 30
-MIN_SAMPLE_SUCCESS = 0.75
-"""A regression guard, not the target (1.0): measured 24/30 on 2026-12-13 (14 of the 30 sides
-are high density, where the expert succeeds on 68%). The failures are arm motions that end
-3-5 cm off target with nothing touching the robot (the motion layer's "blocked" check), and
-grasps or pushes that knock a neighbour or squeeze the object out; see BENCHMARKS.md."""
+MIN_SAMPLE_SUCCESS = 0.85
+"""A regression guard, not the target (1.0): measured 28/30 on 2026-12-13, twice alike (the
+runs are deterministic; 14 of the 30 sides are high density). The two failures are an arm
+motion that ends 5 cm off target with nothing touching the robot (the motion layer's
+"blocked" check) and a pick_place cube left outside the box; the margin of two sides is for
+motion-layer changes that flip single sides both ways. See BENCHMARKS.md."""
 
 Case = tuple[ConfigFile, int, Side]
 

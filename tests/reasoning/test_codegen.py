@@ -373,3 +373,13 @@ def test_an_object_leaving_its_support_with_no_push_after_it_is_still_refused() 
     leave = make_op("ShiftRook", pre=("GripperClosed",), rm=("OnTopOf white_rook board",))
     message = _error((close, leave), G)
     assert "ShiftRook" in message and "no motion" in message
+
+
+def test_fingers_closed_right_after_letting_go_rise_first_so_they_do_not_take_it_again() -> None:
+    close = make_op("CloseFingers", pre=("GripperOpen",), add=("GripperClosed",), rm=("GripperOpen",))
+    push = make_op("PushRook", add=("InsideOf white_rook left_chess_box",), rm=("OnTopOf white_rook board",))
+    procedure = (*pick_place(G, ("red_cube",)), close, push)
+    calls = run(procedure, G, TABLETOP)
+    names = call_names(calls)
+    assert names[3:7] == ["open_gripper", "move_parallel", "close_gripper", "move_to_position"]
+    assert calls[4][1] == ("up", pytest.approx(0.10))

@@ -19,6 +19,13 @@ from nesycr.env.robot.kinematics import VELOCITY_LIMITS, rotation_error
 from nesycr.env.world import World
 from nesycr.errors import MotionError
 
+CATCH_UP_SPEED = 0.2
+"""Joint speed (rad/s) of a catch-up move, slow enough that no arm joint saturates."""
+CHATTER_ERROR = 0.03
+"""A joint this far (rad) behind its target after a motion is saturated, not just settling."""
+SETTLE_PROGRESS = 0.0005
+"""Extra settling stops once a round brings the tool less than this much closer (m)."""
+
 
 @dataclass(frozen=True)
 class MotionTiming:
@@ -118,6 +125,26 @@ def _miss(world: World, goal: np.ndarray) -> float:
     return float(np.linalg.norm(reached - goal))
 
 
+def _catch_up(world: World, final: np.ndarray, timing: MotionTiming) -> float:
+    """Lead the joint targets again from where the arm is to `final`, slowly; the seconds it took.
+
+    When the arm lags far behind its targets, the shoulder and upper-arm joints (nearly parallel
+    axes) saturate against each other and chatter in place; targets that start at the arm's
+    actual joints keep every error small enough to stay below the force limits.
+    """
+    dt = world.model.opt.timestep
+    start = world.arm_q
+    duration = max(timing.settle, float(np.max(np.abs(final - start))) / CATCH_UP_SPEED)
+    ticks = max(1, math.ceil(duration / (dt * timing.control_every)))
+    for tick in range(1, ticks + 1):
+        world.set_arm_target((start + _ease(tick / ticks) * (final - start)).tolist())
+        world.step(timing.control_every)
+    world.set_arm_target(final.tolist())
+    settle = max(1, round(timing.settle / dt))
+    world.step(settle)
+    return float(ticks * timing.control_every * dt + settle * dt)
+
+
 def _ease(s: float) -> float:
     return 2.0 * s * s if s < 0.5 else 1.0 - 2.0 * (1.0 - s) ** 2
 
@@ -146,13 +173,21 @@ def execute(world: World, segments: Sequence[Segment], timing: MotionTiming) -> 
         last = index == len(segments) - 1
         world.step(max(1, round((timing.settle if last else timing.pause) / dt)))
     goal = segments[-1].goal_pos
+    final = world.arm_target
     miss = _miss(world, goal)
-    chunk = max(1, round(timing.settle / dt))
     waited = 0.0
+    chunk = max(1, round(timing.settle / dt))
     while miss > timing.settled_tolerance and waited < timing.max_extra_settle:
+        if float(np.max(np.abs(world.arm_q - final))) > CHATTER_ERROR:
+            waited += _catch_up(world, final, timing)
+            miss = _miss(world, goal)
+            continue
         world.step(chunk)
         waited += chunk * dt
-        miss = _miss(world, goal)
+        closer, progress = _miss(world, goal), miss
+        miss = closer
+        if closer > progress - SETTLE_PROGRESS:
+            break  # held by a contact (an object set down, a push): waiting longer only presses harder
     reached, _ = world.tool_pose()
     if miss > timing.blocked_tolerance:
         raise MotionError(

@@ -23,21 +23,45 @@ PADDLE_ABOVE = 0.06
 SET_DOWN_ABOVE = 0.003
 """A piece back on the board is let go just above it: dropped from the usual 1 cm, the tall
 narrow figures can tip over and then jam against the tray wall when pushed."""
+GRASP_DEPTH = 0.5
+"""A misplaced piece is taken at half its height (facts §3: h/2)."""
+CARRY_LIFT = 0.05
+"""A misplaced piece is lifted this far straight out of its tray (above the 26 mm wall and the 30 mm board)."""
+CARRY_ABOVE = 0.03
+"""It crosses to the board this far above its set-down height, then goes straight down."""
 
 
 def solve_sweep(hand: Hand, task: SweepTask) -> None:
     api = hand.api
     for piece in task.goal_objects:
         if piece in task.misplaced:
-            # Fingers along the tray's long side (x): across it they would land on its walls.
-            hand.pick_at_angle(piece, math.pi / 2)
-            x = api.get_obj_pos(piece)[0]
-            hand.place(piece, (x, api.get_obj_pos(task.board)[1]), hand.top(task.board), extra=SET_DOWN_ABOVE)
+            return_to_board(hand, task, piece)
         tray_y = api.get_obj_pos(task.container_for(piece))[1]
         if hand.suction:
             drag(hand, piece, tray_y)
         else:
             push(hand, piece, tray_y)
+
+
+def return_to_board(hand: Hand, task: SweepTask, piece: str) -> None:
+    """Lift a piece out of the wrong tray and stand it on the board, in short straight moves.
+
+    The usual carry (a 12 cm rise, a wrist turn and a descent) swings a light 4 cm figure
+    about 30 degrees inside the grasp, and a piece set down that tilted falls over; lifted a
+    little, carried at the grasp's yaw and lowered straight, it stays within a few degrees.
+    The fingers stay along the tray's long side (x): across it they would land on its walls.
+    """
+    api = hand.api
+    x = api.get_obj_pos(piece)[0]
+    y = api.get_obj_pos(task.board)[1]
+    carry_z = hand.top(piece) - GRASP_DEPTH * hand.height(piece) + CARRY_LIFT
+    hand.pick_at_angle(piece, math.pi / 2, GRASP_DEPTH)
+    hand.slide("up", CARRY_LIFT)
+    # The set-down height from where the piece hangs now: a suction cup holds it by its top.
+    z = hand.top(task.board) + carry_z - float(api.get_obj_bbox(piece)[0][2]) + SET_DOWN_ABOVE
+    hand.glide_to([x, y, z + CARRY_ABOVE], angle=math.pi / 2)
+    hand.glide_to([x, y, z], angle=math.pi / 2)
+    hand.let_go()
 
 
 def drag(hand: Hand, piece: str, tray_y: float) -> None:
