@@ -9,7 +9,7 @@ Tolerated variants (fences, bold, numbering, full-width brackets, ...) parse fir
 from __future__ import annotations
 
 import json
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from typing import Any
 
 import pytest
@@ -21,7 +21,6 @@ from llm_testkit import (
     observation_request,
     patch_request,
     reasoner_for,
-    running_server,
     settings_for,
     transition_request,
 )
@@ -178,17 +177,6 @@ CORPUS: list[tuple[str, str, str]] = [
 ]
 
 
-@pytest.fixture(scope="module")
-def server() -> Iterator[HTTPServer]:
-    with running_server() as running:
-        yield running
-
-
-@pytest.fixture
-def fake(server: HTTPServer) -> Iterator[FakeVLM]:
-    server.clear()
-    yield FakeVLM().install(server)
-    server.clear()
 
 
 def test_the_corpus_is_large_and_covers_every_stage() -> None:

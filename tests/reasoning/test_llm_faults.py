@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 import json
-from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
 from llm_fake_server import FakeVLM, completion, drop, error, stall
-from llm_testkit import GOOD, reasoner_for, running_server, settings_for, transition_request
+from llm_testkit import GOOD, reasoner_for, settings_for, transition_request
 from pytest_httpserver import HTTPServer
 
 from nesycr.errors import ConfigError, EndpointError, ReasonerError
@@ -18,17 +17,6 @@ from nesycr.reasoning.llm.settings import LLMSettings, OutputMode
 LABEL = GOOD["label_transition"]
 
 
-@pytest.fixture(scope="module")
-def server() -> Iterator[HTTPServer]:
-    with running_server() as running:
-        yield running
-
-
-@pytest.fixture
-def fake(server: HTTPServer) -> Iterator[FakeVLM]:
-    server.clear()
-    yield FakeVLM().install(server)
-    server.clear()
 
 
 def fault(status: int, message: str, **headers: str):  # type: ignore[no-untyped-def]

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-from collections.abc import Iterator
 
 import pytest
 from llm_fake_server import FakeVLM, stage_of, text_of
@@ -18,7 +17,6 @@ from llm_testkit import (
     observation_request,
     patch_request,
     reasoner_for,
-    running_server,
     settings_for,
     transition_request,
 )
@@ -32,17 +30,6 @@ from nesycr.symbolic.text import format_operators, parse_operators
 MODES = ["text", "json_schema", "json_object"]
 
 
-@pytest.fixture(scope="module")
-def server() -> Iterator[HTTPServer]:
-    with running_server() as running:
-        yield running
-
-
-@pytest.fixture
-def fake(server: HTTPServer) -> Iterator[FakeVLM]:
-    server.clear()
-    yield FakeVLM().install(server)
-    server.clear()
 
 
 @pytest.mark.parametrize("mode", MODES)
