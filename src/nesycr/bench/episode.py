@@ -22,7 +22,7 @@ from nesycr.env.api_spec import api_reference
 from nesycr.env.config import ConfigFile, EpisodeConfig, ScenarioSide, Side
 from nesycr.env.demonstration import FINAL_STEPS, Demonstration, load, record_demonstration, save
 from nesycr.env.observer import observe
-from nesycr.env.render import Renderer
+from nesycr.env.render import Renderer, world_centres
 from nesycr.env.scene import build_scenario
 from nesycr.env.tasks.composite import CompositeTracker
 from nesycr.env.world import World
@@ -57,13 +57,14 @@ class EpisodeRun:
     result: EpisodeResult | None = None
 
 
-def sides(job: EpisodeJob) -> tuple[ConfigFile, EpisodeConfig, ScenarioSide, ScenarioSide]:
+def sides(job: EpisodeJob) -> tuple[EpisodeConfig, ScenarioSide, ScenarioSide]:
+    """The job's episode and its source and target scenarios, with the file's embodiment-atom rule."""
     axis, density = split_config_name(job.config_name)
     episode = EpisodeConfig.model_validate(job.episode)
     config = ConfigFile(name=job.config_name, axis=axis, density=density, episodes=(episode,))
     source = config.scenario(episode.episode_id, Side.SOURCE, job.seed)
     target = config.scenario(episode.episode_id, Side.TARGET, job.seed)
-    return config, episode, source, target
+    return episode, source, target
 
 
 def demonstration_for(
@@ -94,12 +95,7 @@ def _images(demo_or_world: dict[str, bytes], prefix: str) -> tuple[Image, ...]:
 
 def _render(world: World) -> dict[str, bytes]:
     with Renderer(world.model) as renderer:
-        centres = {n: world.aabb(n).mean(axis=0) for n in world.object_names if n != "floor"}
-        out: dict[str, bytes] = {}
-        for view, rendered in renderer.render(world.data, centres).items():
-            out[view] = rendered.png()
-            out[f"{view}_tagged"] = rendered.tagged_png()
-        return out
+        return renderer.pngs(world.data, world_centres(world))
 
 
 def execute_episode(job: EpisodeJob, *, limits: Limits | None = None, render: bool = False) -> EpisodeRun:
@@ -112,7 +108,7 @@ def _execute_episode(job: EpisodeJob, limits: Limits | None, render: bool, scrat
     started = time.perf_counter()
     clock = Stopwatch()
     run = EpisodeRun(job)
-    _config, episode, source, target = sides(job)
+    episode, source, target = sides(job)
     axis, density = split_config_name(job.config_name)
     with_images = job.reasoner in IMAGE_REASONERS
     reasoner = None

@@ -17,7 +17,7 @@ from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
-from nesycr.env.config import ConfigFile, EpisodeConfig, Side, load_config_dir, load_config_file
+from nesycr.env.config import ConfigFile, EpisodeConfig, Side
 from nesycr.errors import ConfigError, NesycrError
 
 SIDE_CHOICES = ("source", "target", "both")
@@ -66,11 +66,9 @@ def load_configs(path: Path | None, grid: bool, grid_seed: int) -> tuple[ConfigF
     """A config file, every *.json of a folder, or (with --grid) our generated grid."""
     if grid == (path is not None):
         raise ConfigError("give either a config file (or folder of them) or --grid, not both and not neither")
-    if path is None:
-        from nesycr.bench.grid import generate_grid
+    from nesycr.bench.plan import load_configs as load_source
 
-        return generate_grid(seed=grid_seed)
-    return load_config_dir(path) if path.is_dir() else (load_config_file(path),)
+    return load_source(path, grid_seed=grid_seed)
 
 
 def parse_sides(choice: str) -> tuple[Side, ...]:

@@ -47,7 +47,7 @@ from nesycr.env.api import ActionCall, PrimitiveAPI
 from nesycr.env.config import ScenarioSide, Side, SubtaskConfig
 from nesycr.env.expert import run_expert
 from nesycr.env.observer import observe
-from nesycr.env.render import VIEWS, Renderer
+from nesycr.env.render import VIEWS, Renderer, world_centres
 from nesycr.env.scene import build_scenario
 from nesycr.env.tasks.base import Outcome
 from nesycr.env.tasks.composite import CompositeTracker
@@ -397,12 +397,11 @@ class KeyframeRecorder:
         images: dict[str, Path] = {}
         if self.renderer is not None and self.frames_dir is not None:
             centres = {name: state.pos for name, state in objects.items() if name != "floor"}
-            for view, rendered in self.renderer.render(world.data, centres).items():
-                for key, png in ((view, rendered.png()), (f"{view}_tagged", rendered.tagged_png())):
-                    path = self.frames_dir / frame_path(key, index)
-                    path.parent.mkdir(parents=True, exist_ok=True)
-                    path.write_bytes(png)
-                    images[key] = path
+            for key, png in self.renderer.pngs(world.data, centres).items():
+                path = self.frames_dir / frame_path(key, index)
+                path.parent.mkdir(parents=True, exist_ok=True)
+                path.write_bytes(png)
+                images[key] = path
         self.keyframes.append(
             Keyframe(
                 index=index,
@@ -494,10 +493,8 @@ def render_initial_views(side: ScenarioSide, folder: Path, *, prefix: str = "") 
     stem = f"{prefix}_" if prefix else ""
     written: list[Path] = []
     with Renderer(world.model) as renderer:
-        centres = {name: world.aabb(name).mean(axis=0) for name in world.object_names if name != "floor"}
-        for view, rendered in renderer.render(world.data, centres).items():
-            for key, png in ((view, rendered.png()), (f"{view}_tagged", rendered.tagged_png())):
-                path = folder / f"{stem}{key}.png"
-                path.write_bytes(png)
-                written.append(path)
+        for key, png in renderer.pngs(world.data, world_centres(world)).items():
+            path = folder / f"{stem}{key}.png"
+            path.write_bytes(png)
+            written.append(path)
     return written

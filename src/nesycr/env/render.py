@@ -21,6 +21,7 @@ import mujoco
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
+from nesycr.env.interfaces import WorldView
 from nesycr.errors import EnvError
 
 VIEWS: tuple[str, ...] = ("top", "front", "back")
@@ -245,6 +246,14 @@ class Renderer:
             result[view] = RenderedView(view=view, rgb=rgb, tags=layout_tags(anchors, self._size, self._size))
         return result
 
+    def pngs(self, data: mujoco.MjData, centres: Mapping[str, Sequence[float]]) -> dict[str, bytes]:
+        """`{view: PNG, view_tagged: PNG}` for every view: the files a keyframe or a scene keeps."""
+        out: dict[str, bytes] = {}
+        for view, rendered in self.render(data, centres).items():
+            out[view] = rendered.png()
+            out[f"{view}_tagged"] = rendered.tagged_png()
+        return out
+
     def close(self) -> None:
         if not self._closed:
             self._closed = True
@@ -256,3 +265,8 @@ class Renderer:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+def world_centres(world: WorldView) -> dict[str, np.ndarray]:
+    """Where each object's tag goes: its AABB centre (the table itself is not tagged)."""
+    return {name: world.aabb(name).mean(axis=0) for name in world.object_names if name != "floor"}
