@@ -230,10 +230,22 @@ def _drain(
     with ProcessPoolExecutor(max_workers=size, mp_context=context) as pool:
         in_flight: dict[Future[EpisodeResult], EpisodeJob] = {}
         budget = 1 if solo else len(queue)
-        while queue and len(in_flight) < size and budget:
-            job = queue.popleft()
-            budget -= 1
-            in_flight[pool.submit(guarded_call, function, job, timeout)] = job
+
+        def fill() -> None:
+            """Submit up to the pool's size. A pool that broke meanwhile refuses the job, which goes
+            back to the queue unrun (not a suspect); the in-flight futures then report the break."""
+            nonlocal budget
+            while queue and len(in_flight) < size and budget:
+                job = queue.popleft()
+                try:
+                    future = pool.submit(guarded_call, function, job, timeout)
+                except BrokenProcessPool:
+                    queue.appendleft(job)
+                    return
+                budget -= 1
+                in_flight[future] = job
+
+        fill()
         while in_flight:
             finished, _ = wait(in_flight, return_when=FIRST_COMPLETED)
             lost: list[EpisodeJob] = []
@@ -245,8 +257,5 @@ def _drain(
                     lost.append(job)
             if lost:
                 return lost + list(in_flight.values())
-            while queue and len(in_flight) < size and budget:
-                job = queue.popleft()
-                budget -= 1
-                in_flight[pool.submit(guarded_call, function, job, timeout)] = job
+            fill()
     return []
