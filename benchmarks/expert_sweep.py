@@ -7,7 +7,10 @@ simulated seconds per wall second, per density. Failures are listed with their r
 Usage (from the repository root):
 
     .venv/bin/python benchmarks/expert_sweep.py [--configs ../shared/benchmark/official-configs]
-        [--limit N] [--json runs/expert_sweep.json]
+        [--limit N] [--workers N] [--json runs/expert_sweep.json]
+
+With --workers above 1 the sides run in separate processes; wall time per side is then
+measured inside each worker, so the per-side figures stay comparable.
 """
 
 from __future__ import annotations
@@ -16,9 +19,10 @@ import argparse
 import json
 import time
 from collections import defaultdict
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
-from nesycr.env.config import Side, load_config_dir
+from nesycr.env.config import ConfigFile, Side, load_config_dir
 from nesycr.env.demonstration import record_demonstration
 
 DEFAULT_CONFIGS = Path(__file__).resolve().parents[1] / ".." / "shared" / "benchmark" / "official-configs"
@@ -28,43 +32,55 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--configs", type=Path, default=DEFAULT_CONFIGS)
     parser.add_argument("--limit", type=int, default=None, help="episodes per file (default: all)")
+    parser.add_argument("--workers", type=int, default=1, help="processes (default: 1)")
     parser.add_argument("--json", type=Path, default=None, help="also write every side's record here")
     args = parser.parse_args()
 
-    rows = []
+    sides = [
+        (config, episode.episode_id, side)
+        for config in load_config_dir(args.configs)
+        for episode in config.episodes[: args.limit]
+        for side in (Side.SOURCE, Side.TARGET)
+    ]
     started = time.perf_counter()
-    for config in load_config_dir(args.configs):
-        for episode in config.episodes[: args.limit]:
-            for side in (Side.SOURCE, Side.TARGET):
-                scenario = config.scenario(episode.episode_id, side)
-                demo = record_demonstration(scenario, config_name=config.name)
-                result = demo.result
-                rows.append(
-                    {
-                        "config": config.name,
-                        "density": config.density,
-                        "episode": episode.episode_id,
-                        "side": side.value,
-                        "embodiment": scenario.embodiment.value,
-                        "success": result.success,
-                        "subtasks": [list(r) for r in result.subtask_results],
-                        "error": result.error,
-                        "keyframes": len(demo.keyframes),
-                        "wall_s": result.wall_seconds,
-                        "sim_s": result.sim_seconds,
-                    }
-                )
-                if not result.success:
-                    print(
-                        f"FAILED {config.name} ep{episode.episode_id} {side.value}: "
-                        f"{result.error or result.subtask_results}",
-                        flush=True,
-                    )
+    rows: list[dict[str, object]] = []
+    if args.workers <= 1:
+        outcomes = map(_run_side, sides)
+    else:
+        pool = ProcessPoolExecutor(max_workers=args.workers)
+        outcomes = pool.map(_run_side, sides)
+    for row in outcomes:
+        rows.append(row)
+        if not row["success"]:
+            print(
+                f"FAILED {row['config']} ep{row['episode']} {row['side']}: {row['error'] or row['subtasks']}",
+                flush=True,
+            )
     total = time.perf_counter() - started
     if args.json is not None:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps(rows, indent=1) + "\n", encoding="utf-8")
     print(report(rows, total))
+
+
+def _run_side(side_key: tuple[ConfigFile, int, Side]) -> dict[str, object]:
+    config, episode_id, side = side_key
+    scenario = config.scenario(episode_id, side)
+    demo = record_demonstration(scenario, config_name=config.name)
+    result = demo.result
+    return {
+        "config": config.name,
+        "density": config.density,
+        "episode": episode_id,
+        "side": side.value,
+        "embodiment": scenario.embodiment.value,
+        "success": result.success,
+        "subtasks": [list(r) for r in result.subtask_results],
+        "error": result.error,
+        "keyframes": len(demo.keyframes),
+        "wall_s": result.wall_seconds,
+        "sim_s": result.sim_seconds,
+    }
 
 
 def report(rows: list[dict[str, object]], total: float) -> str:

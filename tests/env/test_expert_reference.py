@@ -17,12 +17,6 @@ from nesycr.env.demonstration import record_demonstration
 
 CONFIGS = Path(__file__).resolve().parents[2] / ".." / "shared" / "benchmark" / "official-configs"
 SAMPLE_SIZE = 30
-MIN_SAMPLE_SUCCESS = 0.85
-"""A regression guard, not the target (1.0): measured 28/30 on 2026-12-13, twice alike (the
-runs are deterministic; 14 of the 30 sides are high density). The two failures are an arm
-motion that ends 5 cm off target with nothing touching the robot (the motion layer's
-"blocked" check) and a pick_place cube left outside the box; the margin of two sides is for
-motion-layer changes that flip single sides both ways. See BENCHMARKS.md."""
 
 Case = tuple[ConfigFile, int, Side]
 
@@ -108,8 +102,7 @@ def test_expert_succeeds_on_the_stratified_sample() -> None:
     if not SAMPLE:
         pytest.skip(f"reference configs not found at {CONFIGS}")
     failures = [f for f in (_failure(case) for case in SAMPLE) if f is not None]
-    rate = 1.0 - len(failures) / len(SAMPLE)
-    assert rate >= MIN_SAMPLE_SUCCESS, f"expert success {rate:.0%} on the sample; failed:\n" + "\n".join(failures)
+    assert not failures, f"the expert failed {len(failures)} of {len(SAMPLE)} sides:\n" + "\n".join(failures)
 
 
 @pytest.mark.slow

@@ -57,6 +57,39 @@ def test_weld_keeps_the_relative_pose() -> None:
     assert world.welded is None
 
 
+def _robot_contacts(world: World, name: str) -> int:
+    geoms = {world.model.geom(g).id for g in world.scene_object(name).geoms}
+    robot = {world.model.body(b).id for b in world.robot.bodies}
+    contacts = world.data.contact[: world.data.ncon]
+    return sum(
+        (g1 in geoms and world.model.geom_bodyid[g2] in robot) or (g2 in geoms and world.model.geom_bodyid[g1] in robot)
+        for g1, g2 in zip(contacts.geom1, contacts.geom2, strict=True)
+    )
+
+
+def test_a_welded_object_leaves_the_robot_untouched_until_let_go() -> None:
+    """The weld alone holds it: pads squeezing on would fight the weld and tilt a light piece."""
+    world = World(build_tiny_scene(Embodiment.GRIPPER))
+    api = PrimitiveAPI(world)
+    api.move_gripper_to("red_cube", depth=CUBE_HALF)
+    api.close_gripper()
+    assert world.welded == "red_cube"
+    fingers = world.data.qpos[world._finger_qpos].copy()
+    assert np.all(fingers > 0.01), "the fingers should have stopped at the cube's faces"
+    api.move_to_position([0.45, -0.1, 0.7])
+    assert _robot_contacts(world, "red_cube") == 0
+    np.testing.assert_allclose(world.data.qpos[world._finger_qpos], fingers, atol=2e-3)
+    rot = world.data.xmat[world.model.body(world.scene_object("red_cube").body).id].reshape(3, 3)
+    tool_rot = world.tool_pose()[1]
+    assert abs(abs(float(rot[:, 2] @ tool_rot[:, 2])) - 1.0) < 0.01, "the carried cube tilted in the weld"
+    api.open_gripper()
+    world.step(300)
+    assert world.aabb("red_cube")[0][2] == pytest.approx(0.5, abs=2e-3), "let go, the cube lands on the table"
+    api.move_gripper_to("red_cube", depth=CUBE_HALF)
+    api.close_gripper()
+    assert world.welded == "red_cube", "the pads touch the cube again once it is let go"
+
+
 def test_only_free_objects_can_be_welded() -> None:
     world = World(build_tiny_scene(Embodiment.SUCTION))
     with pytest.raises(MotionError, match="fixed to the scene"):

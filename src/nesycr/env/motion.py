@@ -135,18 +135,50 @@ def _catch_up(world: World, final: np.ndarray, timing: MotionTiming) -> float:
     dt = world.model.opt.timestep
     start = world.arm_q
     duration = max(timing.settle, float(np.max(np.abs(final - start))) / CATCH_UP_SPEED)
-    ticks = max(1, math.ceil(duration / (dt * timing.control_every)))
-    for tick in range(1, ticks + 1):
-        world.set_arm_target((start + _ease(tick / ticks) * (final - start)).tolist())
-        world.step(timing.control_every)
-    world.set_arm_target(final.tolist())
+    moved = _drive(world, _Path(np.array([start, final])), duration, timing)
     settle = max(1, round(timing.settle / dt))
     world.step(settle)
-    return float(ticks * timing.control_every * dt + settle * dt)
+    return float(moved + settle * dt)
 
 
 def _ease(s: float) -> float:
     return 2.0 * s * s if s < 0.5 else 1.0 - 2.0 * (1.0 - s) ** 2
+
+
+def _drive(world: World, path: _Path, duration: float, timing: MotionTiming) -> float:
+    """Move the joint targets along `path` in `duration` (eased), leading each by its speed.
+
+    The speed fed to the actuators is the central difference of the targets over one
+    control period, so the joints track the path itself rather than trail behind it.
+    """
+    period = world.model.opt.timestep * timing.control_every
+    ticks = max(1, math.ceil(duration / period))
+    for tick in range(1, ticks + 1):
+        ahead, behind = min(tick + 1, ticks), tick - 1
+        velocity = (path.at(_ease(ahead / ticks)) - path.at(_ease(behind / ticks))) / ((ahead - behind) * period)
+        world.set_arm_target(path.at(_ease(tick / ticks)), velocity=velocity)
+        world.step(timing.control_every)
+    world.set_arm_target(path.at(1.0))
+    return ticks * period
+
+
+class _Path:
+    """Joint waypoints parametrised by the share of their summed joint-space length."""
+
+    def __init__(self, waypoints: np.ndarray) -> None:
+        self.waypoints = waypoints
+        self.cumulative = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(waypoints, axis=0), axis=1))])
+
+    def at(self, s: float) -> np.ndarray:
+        if len(self.waypoints) < 2 or self.cumulative[-1] <= 0.0:
+            last: np.ndarray = self.waypoints[-1]
+            return last
+        along = s * self.cumulative[-1]
+        k = min(int(np.searchsorted(self.cumulative, along, side="right")) - 1, len(self.waypoints) - 2)
+        span = self.cumulative[k + 1] - self.cumulative[k]
+        frac = 0.0 if span <= 0.0 else (along - self.cumulative[k]) / span
+        point: np.ndarray = self.waypoints[k] + frac * (self.waypoints[k + 1] - self.waypoints[k])
+        return point
 
 
 def execute(world: World, segments: Sequence[Segment], timing: MotionTiming) -> None:
@@ -158,18 +190,7 @@ def execute(world: World, segments: Sequence[Segment], timing: MotionTiming) -> 
         lengths = np.abs(np.diff(waypoints, axis=0))
         joint_time = float(np.max(lengths.sum(axis=0) / (timing.speed_fraction * VELOCITY_LIMITS)))
         duration = slow * max(timing.min_duration, joint_time, segment.tool_length / timing.tool_speed)
-        ticks = max(1, math.ceil(duration / (dt * timing.control_every)))
-        cumulative = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(waypoints, axis=0), axis=1))])
-        total = cumulative[-1]
-        for tick in range(1, ticks + 1):
-            if total > 0.0:
-                along = _ease(tick / ticks) * total
-                k = min(int(np.searchsorted(cumulative, along, side="right")) - 1, len(waypoints) - 2)
-                span = cumulative[k + 1] - cumulative[k]
-                frac = 0.0 if span <= 0.0 else (along - cumulative[k]) / span
-                world.set_arm_target(waypoints[k] + frac * (waypoints[k + 1] - waypoints[k]))
-            world.step(timing.control_every)
-        world.set_arm_target(waypoints[-1])
+        _drive(world, _Path(waypoints), duration, timing)
         last = index == len(segments) - 1
         world.step(max(1, round((timing.settle if last else timing.pause) / dt)))
     goal = segments[-1].goal_pos

@@ -19,7 +19,7 @@ import numpy as np
 from nesycr.embodiment import Embodiment
 from nesycr.env.interfaces import ObjectKind, SceneObject
 from nesycr.env.robot.kinematics import HOME, PandaChain
-from nesycr.env.robot.panda import FINGER_RANGE, RobotHandles, robot_handles, weld_name
+from nesycr.env.robot.panda import FINGER_RANGE, KP, KV, RobotHandles, robot_handles, weld_name
 from nesycr.errors import EnvError, MotionError, UnknownObjectError
 
 CHECK_INTERVAL = 30
@@ -35,6 +35,14 @@ FURNITURE_CONTYPE = 4
 free objects and the table still touch them, the robot does not. Lids and drawers move through
 their handles (the drag below), and without a collision-aware planner a hand brushing a cabinet
 would only block motions."""
+RELEASE_GAP = 0.002
+RELEASE_CHECK = 10
+"""A let-go object gets its robot contacts back once every tool geom is RELEASE_GAP (m) away,
+checked every RELEASE_CHECK steps."""
+HELD_CONAFFINITY = 1 | FURNITURE_CONTYPE
+"""A welded object keeps touching the table, free objects and furniture but not the robot
+(contype 0): the weld alone holds it. Left on, the pads or the cup pushing into the piece
+fight the weld, and a light chess piece hangs tilted by up to 30 degrees."""
 
 
 class SceneLike(Protocol):
@@ -83,6 +91,7 @@ class World:
         self._arm_qpos = np.array([self.model.joint(j).qposadr[0] for j in self.robot.arm_joints])
         self._arm_dof = np.array([self.model.joint(j).dofadr[0] for j in self.robot.arm_joints])
         self._arm_act = np.array([self.model.actuator(a).id for a in self.robot.arm_actuators])
+        self._arm_lead = np.array(KV[:7]) / np.array(KP[:7])
         self._finger_qpos = np.array([self.model.joint(j).qposadr[0] for j in self.robot.finger_joints], dtype=int)
         self._finger_act = np.array([self.model.actuator(a).id for a in self.robot.finger_actuators], dtype=int)
         self._tool_site = self.model.site(self.robot.tool_site).id
@@ -94,11 +103,15 @@ class World:
         self._step = 0
         self._closed = False
         self._welded: str | None = None
+        self._held_classes = (np.zeros(0, dtype=int), np.zeros(0, dtype=int))
+        self._released: str | None = None
+        self._tool_geoms = [g for g in range(self.model.ngeom) if self.model.geom_bodyid[g] in self._tool_bodies]
         self._handle: str | None = None
         self.events: list[WorldEvent] = []
         self._aabb_cache: dict[str, np.ndarray] = {}
         self._aabb_step = -1
         self.data.qpos[self._arm_qpos] = HOME
+        self._arm_goal = np.array(HOME, dtype=float)
         self.data.ctrl[self._arm_act] = HOME
         self.data.qpos[self._finger_qpos] = FINGER_RANGE[1]
         self.data.ctrl[self._finger_act] = FINGER_RANGE[1]
@@ -201,8 +214,8 @@ class World:
 
     @property
     def arm_target(self) -> np.ndarray:
-        target: np.ndarray = self.data.ctrl[self._arm_act].copy()
-        return target
+        """Where the joints are headed (the control may lead it, see `set_arm_target`)."""
+        return self._arm_goal.copy()
 
     def tool_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """World position and rotation of the tool point, as MuJoCo last computed them."""
@@ -219,8 +232,19 @@ class World:
         """Call `hook(world)` every 30 steps from now on (the success checks attach here)."""
         self._check_hooks.append(hook)
 
-    def set_arm_target(self, q: Sequence[float]) -> None:
-        self.data.ctrl[self._arm_act] = np.asarray(q, dtype=float)
+    def set_arm_target(self, q: Sequence[float], velocity: Sequence[float] | None = None) -> None:
+        """Joint targets, and the speed they move at when they follow a trajectory.
+
+        A position actuator pushes with kp * (ctrl - q) - kv * qdot, so a joint following a
+        moving target lags kv / kp * speed behind it; on the wrist (12 Nm limit) the damping
+        alone saturates at 0.06 rad/s. Leading the control by kv / kp * velocity makes the
+        force kp * (q_target - q) + kv * (velocity - qdot): the trajectory's own speed.
+        """
+        self._arm_goal = np.asarray(q, dtype=float).copy()
+        ctrl = self._arm_goal
+        if velocity is not None:
+            ctrl = ctrl + self._arm_lead * np.asarray(velocity, dtype=float)
+        self.data.ctrl[self._arm_act] = ctrl
 
     def set_gripper_closed(self, closed: bool) -> None:
         """The software flag (also the vacuum's), and the finger targets on the gripper."""
@@ -233,6 +257,8 @@ class World:
             self._drag_handle()
             mujoco.mj_step(self.model, self.data)
             self._step += 1
+            if self._released is not None and self._step % RELEASE_CHECK == 0:
+                self._restore_contacts()
             if self._step % CHECK_INTERVAL == 0:
                 for hook in self._check_hooks:
                     hook(self)
@@ -262,12 +288,26 @@ class World:
         self.model.eq_data[eq, 10] = 1.0
         self.data.eq_active[eq] = 1
         self._welded = name
+        geoms = self._geoms[name]
+        if self._released is not None and self._released != name:
+            self._restore_contacts(force=True)
+        if self._released == name:
+            self._released = None  # taken again before it came clear: its classes are still saved
+        else:
+            self._held_classes = (self.model.geom_contype[geoms].copy(), self.model.geom_conaffinity[geoms].copy())
+        self.model.geom_contype[geoms] = 0
+        self.model.geom_conaffinity[geoms] = HELD_CONAFFINITY
+        if self._finger_act.size:
+            # The fingers stop where they met the object instead of closing through it.
+            self.data.ctrl[self._finger_act] = self.data.qpos[self._finger_qpos]
 
     def detach(self) -> None:
         """Drop the welded object, if any."""
         if self._welded is not None:
             self.data.eq_active[self._weld_id(self.scene_object(self._welded))] = 0
+            self._released = self._welded
             self._welded = None
+            self._restore_contacts()
 
     def tool_to_handle(self, name: str) -> float:
         box = self.aabb(name)
@@ -303,6 +343,21 @@ class World:
                 if self.model.geom_contype[g] or self.model.geom_conaffinity[g]:
                     self.model.geom_contype[g] = FURNITURE_CONTYPE
                     self.model.geom_conaffinity[g] = 1
+
+    def _restore_contacts(self, force: bool = False) -> None:
+        """Give a let-go object back its contacts with the robot once it is clear of the tool.
+
+        While welded it may sit a few millimetres into the pads or the cup (the grasp pressed
+        it); switched back on there, the contacts would kick it as it is set down.
+        """
+        assert self._released is not None
+        geoms = self._geoms[self._released]
+        for g in [] if force else geoms:
+            for t in self._tool_geoms:
+                if mujoco.mj_geomDistance(self.model, self.data, int(g), t, RELEASE_GAP, None) < RELEASE_GAP:
+                    return
+        self.model.geom_contype[geoms], self.model.geom_conaffinity[geoms] = self._held_classes
+        self._released = None
 
     def _joint_of(self, name: str) -> int:
         obj = self.scene_object(name)

@@ -20,6 +20,8 @@ NEIGHBOUR_RANGE = 0.06
 FINGER_REACH = 0.05
 """Distance from the tool axis to the middle of an open finger (m)."""
 FINGER_DIRECTIONS = 8
+SIDE_APPROACH = 0.06
+"""A handle held from the front is approached level with it over this distance (m)."""
 DROP_CLEARANCE = 0.01
 """How far above its support an object is let go (facts §3: support top + h/2 + 0.01)."""
 
@@ -75,16 +77,18 @@ class Hand:
         self.api.move_gripper_to(name, depth=depth)
         self.tool_z = self.top(name) - depth
 
-    def move_to_position(self, pos: Sequence[float], *, clearance: float = 0.12, angle: float = 0.0) -> None:
-        self.api.move_to_position([float(v) for v in pos], lift_clearance=clearance, angle=angle)
+    def move_to_position(
+        self, pos: Sequence[float], *, clearance: float = 0.12, angle: float = 0.0, pointing: str = "down"
+    ) -> None:
+        self.api.move_to_position([float(v) for v in pos], pointing_to=pointing, lift_clearance=clearance, angle=angle)
         self.tool_z = float(pos[2])
 
     def glide_to(self, pos: Sequence[float], angle: float = 0.0) -> None:
         """A straight tool path with no rise and no approach from above."""
         self.move_to_position(pos, clearance=0.0, angle=angle)
 
-    def slide(self, direction: str, offset: float) -> None:
-        self.api.move_parallel(direction, offset)
+    def slide(self, direction: str, offset: float, pointing: str = "down") -> None:
+        self.api.move_parallel(direction, offset, pointing_to=pointing)
         if direction == "up" and self.tool_z is not None:
             self.tool_z += offset
 
@@ -107,16 +111,24 @@ class Hand:
         else:
             self.api.open_gripper()
 
-    def hold_handle(self, handle: str) -> None:
+    def hold_handle(self, handle: str, pointing: str = "down") -> None:
         """Bring the tool onto the handle, hand along the bar, and take hold of it.
 
         With the hand across the bar its long side reaches into the cabinet face or the lid
         and blocks the push, so the tool yaw is chosen here rather than by move_gripper_to.
+        Pointing sideways (at a drawer front), the tool meets the bar's near face; the arm
+        then stays level with the handle, below what stands on the cabinet, where from above
+        the forearm would sweep the cabinet top.
         """
         centre = self.api.get_obj_pos(handle)
-        size = self.api.get_obj_size(handle)
-        along_x = size[0] >= size[1]
-        self.move_to_position([centre[0], centre[1], self.top(handle)], angle=math.pi / 2 if along_x else 0.0)
+        if pointing != "down":
+            low, high = self.api.get_obj_bbox(handle)
+            face = low[1] if pointing == "right" else high[1]
+            self.move_to_position([centre[0], face, centre[2]], pointing=pointing, clearance=SIDE_APPROACH)
+        else:
+            size = self.api.get_obj_size(handle)
+            along_x = size[0] >= size[1]
+            self.move_to_position([centre[0], centre[1], self.top(handle)], angle=math.pi / 2 if along_x else 0.0)
         if self.suction:
             self.api.attach_vacuum_handle(handle)
         else:

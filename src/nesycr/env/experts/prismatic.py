@@ -19,9 +19,16 @@ CLEAR_ABOVE_CABINET = 0.09
 above them would leave the arm's reach, so the tool rises once and glides at this height."""
 
 
-def slide_drawer(hand: Hand, handle: str, direction: str, travel: float) -> None:
-    hand.hold_handle(handle)
-    hand.slide(direction, travel)
+def slide_drawer(hand: Hand, handle: str, direction: str, travel: float, facing: str = "down") -> None:
+    """Hold the handle with the tool pointing `facing` (down, or at the cabinet front) and slide it.
+
+    The closed bottom drawer's handle sits right under the cylinders waiting on the cabinet
+    top, and reached from above the forearm sweeps them off: that one is held from the front.
+    An open drawer's handle stands 12 cm out, clear of them, and is reached from above, since
+    from the front the arm would sweep through the task beside the cabinet.
+    """
+    hand.hold_handle(handle, pointing=facing)
+    hand.slide(direction, travel, pointing=facing)
     hand.release_handle()
 
 
@@ -30,10 +37,10 @@ def solve_prismatic(hand: Hand, task: PrismaticTask, rng: np.random.Generator) -
     travel = TRAVEL_FRACTION * api.get_obj_size(task.drawer)[1]
     if task.top_starts_open:
         slide_drawer(hand, task.top_handle, task.close_direction, travel)
-    if task.config.obst_level >= 1:
-        slide_drawer(hand, task.handle, task.open_direction, travel)
-        hand.slide("up", LIFT_AFTER_OPEN)
     safe = hand.top(task.body) + CLEAR_ABOVE_CABINET
+    if task.config.obst_level >= 1:
+        slide_drawer(hand, task.handle, task.open_direction, travel, task.close_direction)
+        hand.slide("up", LIFT_AFTER_OPEN)
     for cylinder in task.goal_objects:
         hand.rise_to(safe)
         x, y, _ = api.get_obj_pos(cylinder)

@@ -46,10 +46,10 @@ def solve_sweep(hand: Hand, task: SweepTask) -> None:
 def return_to_board(hand: Hand, task: SweepTask, piece: str) -> None:
     """Lift a piece out of the wrong tray and stand it on the board, in short straight moves.
 
-    The usual carry (a 12 cm rise, a wrist turn and a descent) swings a light 4 cm figure
-    about 30 degrees inside the grasp, and a piece set down that tilted falls over; lifted a
-    little, carried at the grasp's yaw and lowered straight, it stays within a few degrees.
-    The fingers stay along the tray's long side (x): across it they would land on its walls.
+    Lifted a little, carried at the grasp's yaw and lowered straight, a tall narrow figure is
+    set down as upright as it was taken; a piece let go tilted falls over and then jams
+    against the tray wall when pushed. The fingers stay along the tray's long side (x):
+    across it they would land on its walls.
     """
     api = hand.api
     x = api.get_obj_pos(piece)[0]

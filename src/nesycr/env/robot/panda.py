@@ -33,7 +33,11 @@ FORCE_LIMITS = (87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0, 100.0, 100.0)
 FINGER_RANGE = (0.0, 0.04)
 FINGER_BASE = 0.0584
 """Finger bodies start 0.0584 m beyond the flange, as on the real hand."""
-ARMATURE = 0.1
+ARMATURE = 0.5
+"""Reflected rotor inertia per arm joint (kg m^2). With 0.1, the arm's lightest joint-space
+modes (about 0.1 kg m^2: shoulder against upper arm when joint 2 is near 0, the wrist) chatter
+between their force limits at the 4 ms step once a target runs ahead; 0.5 keeps them stable and
+costs little, since the planned motions need a few N m to accelerate."""
 ROBOT_CONTYPE = 2
 ROBOT_CONAFFINITY = 1
 """Robot geoms touch scene geoms (contype 1) but never each other."""
