@@ -20,7 +20,7 @@ from nesycr.bench.timing import Stopwatch, TimedReasoner
 from nesycr.env.api import PrimitiveAPI
 from nesycr.env.api_spec import api_reference
 from nesycr.env.config import ConfigFile, EpisodeConfig, ScenarioSide, Side
-from nesycr.env.demonstration import FINAL_STEPS, Demonstration, load, record_demonstration, save
+from nesycr.env.demonstration import Demonstration, final_results, load, record_demonstration, save
 from nesycr.env.observer import observe
 from nesycr.env.render import Renderer, world_centres
 from nesycr.env.scene import build_scenario
@@ -191,10 +191,7 @@ def _execute_episode(job: EpisodeJob, limits: Limits | None, render: bool, scrat
                 ErrorRecord(stage="policy", kind=str(run.outcome.status), message=run.outcome.message)
             )
     with clock.measure("simulation"):
-        world.step(FINAL_STEPS)
-        if not tracker.done:
-            world.step(FINAL_STEPS)
-        resolved = tracker.finalize()
+        resolved = final_results(world, tracker)
     if render:
         with clock.measure("rendering"):
             run.images.update({f"after_{k}": v for k, v in _render(world).items()})

@@ -373,7 +373,20 @@ def _keyframe(path: Path, folder: Path, position: int, model: _KeyframeModel, ob
 # --- recording --------------------------------------------------------------------------------------
 
 FINAL_STEPS = 100
-"""Steps run after the expert's last call before the result is read (facts §3.5), twice at most."""
+FINAL_ROUNDS = 5
+"""After the last call the checks run in rounds of FINAL_STEPS (facts §3.5) until every subtask
+has resolved, FINAL_ROUNDS at most. The reference stops after two rounds but has no speed check
+for sweep and prismatic; here every goal object must be at rest, and a piece that toppled into
+its tray can take a second to stop rolling."""
+
+
+def final_results(world: World, tracker: CompositeTracker) -> tuple[tuple[str, Outcome], ...]:
+    """Let the scene come to rest under the checks, then read (and latch) every subtask's result."""
+    for _ in range(FINAL_ROUNDS):
+        world.step(FINAL_STEPS)
+        if tracker.done:
+            break
+    return tracker.finalize()
 
 
 class KeyframeRecorder:
@@ -458,10 +471,7 @@ def record_demonstration(
             expert(api, scene.tasks, side.embodiment, generator)
         except NesycrError as failure:
             error = f"{type(failure).__name__}: {failure}"
-        world.step(FINAL_STEPS)
-        if not tracker.done:
-            world.step(FINAL_STEPS)
-        resolved = tracker.finalize()
+        resolved = final_results(world, tracker)
     finally:
         recorder.close()
     success = error is None and all(outcome is Outcome.FULL_SUCCESS for _, outcome in resolved)

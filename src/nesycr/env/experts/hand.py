@@ -22,6 +22,9 @@ FINGER_REACH = 0.05
 FINGER_DIRECTIONS = 8
 SIDE_APPROACH = 0.06
 """A handle held from the front is approached level with it over this distance (m)."""
+SIDE_YAW = math.pi / 2
+"""Pointing sideways, this yaw keeps the hand's long side level: upright it reaches 9 cm down,
+into the table under a low handle."""
 DROP_CLEARANCE = 0.01
 """How far above its support an object is let go (facts §3: support top + h/2 + 0.01)."""
 
@@ -116,15 +119,13 @@ class Hand:
 
         With the hand across the bar its long side reaches into the cabinet face or the lid
         and blocks the push, so the tool yaw is chosen here rather than by move_gripper_to.
-        Pointing sideways (at a drawer front), the tool meets the bar's near face; the arm
-        then stays level with the handle, below what stands on the cabinet, where from above
-        the forearm would sweep the cabinet top.
+        Pointing sideways (at a drawer front), the tool glides level onto the bar's near face
+        from where it is (see `front_of`); the arm then stays low, below what stands on the
+        cabinet, where from above the forearm would sweep the cabinet top.
         """
         centre = self.api.get_obj_pos(handle)
         if pointing != "down":
-            low, high = self.api.get_obj_bbox(handle)
-            face = low[1] if pointing == "right" else high[1]
-            self.move_to_position([centre[0], face, centre[2]], pointing=pointing, clearance=SIDE_APPROACH)
+            self.move_to_position(self.front_of(handle, pointing), pointing=pointing, angle=SIDE_YAW, clearance=0.0)
         else:
             size = self.api.get_obj_size(handle)
             along_x = size[0] >= size[1]
@@ -139,6 +140,13 @@ class Hand:
             self.api.detach_vacuum_handle()
         else:
             self.api.release_handle()
+
+    def front_of(self, handle: str, pointing: str, back: float = 0.0) -> list[float]:
+        """The point on the handle's face toward the robot side it is approached from, `back` before it."""
+        low, high = self.api.get_obj_bbox(handle)
+        centre = self.api.get_obj_pos(handle)
+        face = low[1] - back if pointing == "right" else high[1] + back
+        return [centre[0], face, centre[2]]
 
     # --- perception helpers ----------------------------------------------------------------
 

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from nesycr.env.experts.hand import Hand
+from nesycr.env.experts.hand import SIDE_APPROACH, SIDE_YAW, Hand
 from nesycr.env.tasks.prismatic import PrismaticTask
 
 TRAVEL_FRACTION = 0.85
@@ -32,6 +32,19 @@ def slide_drawer(hand: Hand, handle: str, direction: str, travel: float, facing:
     hand.release_handle()
 
 
+def face_the_drawer(hand: Hand, handle: str, facing: str, safe: float) -> None:
+    """Bring the tool level with the handle, a little in front of it, pointing at the cabinet.
+
+    The tool turns from down to sideways high above that spot, not on the way there: turning
+    while it crosses the task beside the cabinet, the hand swept fruit off the hinged lid.
+    """
+    stand = hand.front_of(handle, facing, back=SIDE_APPROACH)
+    hand.rise_to(safe)
+    hand.move_to_position([stand[0], stand[1], safe], clearance=0.0 if hand.tool_z is not None else 0.12)
+    hand.move_to_position([stand[0], stand[1], safe], pointing=facing, angle=SIDE_YAW, clearance=0.0)
+    hand.move_to_position(stand, pointing=facing, angle=SIDE_YAW, clearance=0.0)
+
+
 def solve_prismatic(hand: Hand, task: PrismaticTask, rng: np.random.Generator) -> None:
     api = hand.api
     travel = TRAVEL_FRACTION * api.get_obj_size(task.drawer)[1]
@@ -39,6 +52,7 @@ def solve_prismatic(hand: Hand, task: PrismaticTask, rng: np.random.Generator) -
         slide_drawer(hand, task.top_handle, task.close_direction, travel)
     safe = hand.top(task.body) + CLEAR_ABOVE_CABINET
     if task.config.obst_level >= 1:
+        face_the_drawer(hand, task.handle, task.close_direction, safe)
         slide_drawer(hand, task.handle, task.open_direction, travel, task.close_direction)
         hand.slide("up", LIFT_AFTER_OPEN)
     for cylinder in task.goal_objects:
