@@ -19,6 +19,7 @@ import argparse
 import json
 import time
 from collections import defaultdict
+from collections.abc import Iterable
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
@@ -45,10 +46,19 @@ def main() -> None:
     started = time.perf_counter()
     rows: list[dict[str, object]] = []
     if args.workers <= 1:
-        outcomes = map(_run_side, sides)
+        _collect(map(_run_side, sides), rows)
     else:
-        pool = ProcessPoolExecutor(max_workers=args.workers)
-        outcomes = pool.map(_run_side, sides)
+        with ProcessPoolExecutor(max_workers=args.workers) as pool:
+            _collect(pool.map(_run_side, sides), rows)
+    total = time.perf_counter() - started
+    if args.json is not None:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(rows, indent=1) + "\n", encoding="utf-8")
+    print(report(rows, total))
+
+
+def _collect(outcomes: Iterable[dict[str, object]], rows: list[dict[str, object]]) -> None:
+    """Keep each side's record as it arrives (in order) and print the failures at once."""
     for row in outcomes:
         rows.append(row)
         if not row["success"]:
@@ -56,11 +66,6 @@ def main() -> None:
                 f"FAILED {row['config']} ep{row['episode']} {row['side']}: {row['error'] or row['subtasks']}",
                 flush=True,
             )
-    total = time.perf_counter() - started
-    if args.json is not None:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps(rows, indent=1) + "\n", encoding="utf-8")
-    print(report(rows, total))
 
 
 def _run_side(side_key: tuple[ConfigFile, int, Side]) -> dict[str, object]:

@@ -7,6 +7,7 @@ import math
 import numpy as np
 
 from nesycr.env.experts.hand import SIDE_APPROACH, SIDE_YAW, Hand
+from nesycr.env.experts.space import open_part
 from nesycr.env.tasks.prismatic import PrismaticTask
 
 TRAVEL_FRACTION = 0.85
@@ -63,6 +64,8 @@ def solve_prismatic(hand: Hand, task: PrismaticTask, rng: np.random.Generator) -
         hand.take()
         hand.rise_to(safe)
         centre = api.get_obj_pos(task.drawer)
+        low, high = open_part(api, task.drawer, cylinder)
+        centre[0], centre[1] = (low[0] + high[0]) / 2.0, (low[1] + high[1]) / 2.0
         nx, ny = rng.uniform(-DROP_NOISE, DROP_NOISE, size=2)
         drop_z = centre[2] + api.get_obj_size(task.drawer)[2] + hand.height(cylinder)
         # Hand along x, so its long side stays clear of the cabinet face above the open drawer.

@@ -48,3 +48,34 @@ def free_spot(api: Primitives, name: str) -> list[float]:
             best = free[int(np.argmin(np.linalg.norm(free - here, axis=1)))]
             return [float(best[0]), float(best[1])]
     raise NoFreeSpaceError(f"no free spot for {name!r} on the table (searched {SEARCHES}); it is too crowded")
+
+
+def open_part(api: Primitives, container: str, held: str) -> tuple[list[float], list[float]]:
+    """The container's xy footprint less the sides covered by something above its rim.
+
+    Behind an open drawer's front the cabinet and the drawer above overhang it (and the upper
+    drawer's handle sticks out there at the height a drop passes): a cylinder dropped under
+    them lands on the rim or bounces off the handle. The offline code writer's `open_part`
+    helper applies the same rule inside generated programs.
+    """
+    box = np.array(api.get_obj_bbox(container))
+    low, high = box[0, :2].copy(), box[1, :2].copy()
+    above = []
+    for name in api.get_obj_names():
+        if name in (container, held, "floor"):
+            continue
+        other = np.array(api.get_obj_bbox(name))
+        if other[1, 2] > box[1, 2] + 0.002:
+            above.append(other[:, :2])
+    changed = True
+    while changed:
+        changed = False
+        for other in above:
+            if np.any(other[1] <= low) or np.any(other[0] >= high):
+                continue
+            for a in range(2):
+                if other[0, a] <= low[a] < other[1, a] < high[a]:
+                    low[a], changed = other[1, a], True
+                elif low[a] < other[0, a] < high[a] <= other[1, a]:
+                    high[a], changed = other[0, a], True
+    return low.tolist(), high.tolist()
