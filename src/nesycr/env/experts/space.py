@@ -55,8 +55,7 @@ def open_part(api: Primitives, container: str, held: str) -> tuple[list[float], 
 
     Behind an open drawer's front the cabinet and the drawer above overhang it (and the upper
     drawer's handle sticks out there at the height a drop passes): a cylinder dropped under
-    them lands on the rim or bounces off the handle. The offline code writer's `open_part`
-    helper applies the same rule inside generated programs.
+    them lands on the rim or bounces off the handle.
     """
     box = np.array(api.get_obj_bbox(container))
     low, high = box[0, :2].copy(), box[1, :2].copy()

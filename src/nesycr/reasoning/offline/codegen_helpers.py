@@ -25,54 +25,22 @@ def is_table(name):
     box = get_obj_bbox(name)
     return box[1][0] - box[0][0] > 0.5 and box[1][1] - box[0][1] > 0.5
 ''',
-    "open_part": '''
-def open_part(container, obj):
-    """The container's footprint less the sides that something standing above its rim covers
-    (the cabinet over the back of an open drawer, the handle of the drawer above it): dropped
-    there, obj would land on it or hit it. Every box is read once, since the API counts calls."""
-    box = get_obj_bbox(container)
-    low = [box[0][0], box[0][1]]
-    high = [box[1][0], box[1][1]]
-    above = []
-    for name in get_obj_names():
-        if name not in (container, obj):
-            other = get_obj_bbox(name)
-            wide = other[1][0] - other[0][0] > 0.5 and other[1][1] - other[0][1] > 0.5
-            if not wide and other[1][2] > box[1][2] + 0.002:
-                above.append(other)
-    changed = True
-    while changed:
-        changed = False
-        for other in above:
-            if any(other[1][a] <= low[a] or other[0][a] >= high[a] for a in range(2)):
-                continue
-            for a in range(2):
-                if other[0][a] <= low[a] < other[1][a] < high[a]:
-                    low[a] = other[1][a]
-                    changed = True
-                elif low[a] < other[0][a] < high[a] <= other[1][a]:
-                    high[a] = other[0][a]
-                    changed = True
-    return [low, high]
-''',
     "drop_position": '''
 def drop_position(obj, container, slot):
-    """Over the open part of the container (see open_part), half obj's width from its middle
-    toward one corner (at most a quarter of it, and 1 cm inside its walls), the tool an object's
-    height plus 3 cm above the rim so whatever holds obj clears the walls; one height more for
-    each full round of the corners."""
+    """Over the container, half obj's width from its middle toward one corner (at most a quarter of
+    the container, and 1 cm inside its walls), the tool an object's height plus 3 cm above the rim
+    so whatever holds obj clears the walls; one height more for each full round of the corners."""
     box = get_obj_bbox(container)
     size = get_obj_size(obj)
     if is_table(container):
         target = get_empty_floor_xy(obj)
     else:
-        low, high = open_part(container, obj)
         signs = [[-1, -1], [-1, 1], [1, -1], [1, 1]][slot % 4]
         target = []
         for axis in range(2):
-            span = high[axis] - low[axis]
+            span = box[1][axis] - box[0][axis]
             offset = max(0.0, min(span / 4, size[axis] / 2, (span - size[axis]) / 2 - 0.01))
-            target.append((low[axis] + high[axis]) / 2 + signs[axis] * offset)
+            target.append((box[0][axis] + box[1][axis]) / 2 + signs[axis] * offset)
     return [target[0], target[1], box[1][2] + 0.03 + size[2] * (1 + slot // 4)]
 ''',
     "place_position": '''
@@ -205,8 +173,7 @@ def slide_travel(drawer, handle):
 HELPERS: Mapping[str, tuple[str, ...]] = MappingProxyType(
     {
         "is_table": (),
-        "open_part": (),
-        "drop_position": ("is_table", "open_part"),
+        "drop_position": ("is_table",),
         "place_position": ("is_table",),
         "toward": (),
         "distance_along": (),
