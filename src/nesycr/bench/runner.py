@@ -30,14 +30,13 @@ from rich.progress import (
 )
 
 from nesycr.bench.categories import split_config_name
+from nesycr.bench.defaults import DEFAULT_EPISODE_TIMEOUT
 from nesycr.bench.jobs import EpisodeJob
 from nesycr.bench.results import EpisodeResult, ErrorRecord, ResultLog, dump_json, read_results
 from nesycr.errors import BenchError
 
 EpisodeFunction = Callable[[EpisodeJob], EpisodeResult]
 DEFAULT_EPISODE_FUNCTION = "nesycr.bench.episode:run_episode"
-DEFAULT_EPISODE_TIMEOUT = 1800.0
-"""Seconds one episode may take before it is stopped and recorded as failed (a hung search)."""
 
 
 def resolve_function(spec: str) -> EpisodeFunction:

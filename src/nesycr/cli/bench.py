@@ -9,6 +9,7 @@ from typing import Annotated
 import typer
 from rich.console import Console
 
+from nesycr.bench.defaults import DEFAULT_EPISODE_TIMEOUT
 from nesycr.errors import NesycrError
 
 
@@ -33,7 +34,7 @@ def bench_command(
     resume: Annotated[bool, typer.Option(help="Continue a run that was stopped.")] = False,
     episode_timeout: Annotated[
         float, typer.Option(help="Seconds before a hung episode is stopped and recorded as failed.")
-    ] = 1800.0,
+    ] = DEFAULT_EPISODE_TIMEOUT,
     reasoner: Annotated[str, typer.Option(help="offline or llm.")] = "offline",
     model: Annotated[str | None, typer.Option(help="Model name for --reasoner llm.")] = None,
     base_url: Annotated[str | None, typer.Option(help="OpenAI-compatible endpoint for --reasoner llm.")] = None,

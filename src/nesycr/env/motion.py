@@ -153,10 +153,11 @@ def _drive(world: World, path: _Path, duration: float, timing: MotionTiming) -> 
     """
     period = world.model.opt.timestep * timing.control_every
     ticks = max(1, math.ceil(duration / period))
+    targets = [path.at(_ease(tick / ticks)) for tick in range(ticks + 1)]
     for tick in range(1, ticks + 1):
         ahead, behind = min(tick + 1, ticks), tick - 1
-        velocity = (path.at(_ease(ahead / ticks)) - path.at(_ease(behind / ticks))) / ((ahead - behind) * period)
-        world.set_arm_target(path.at(_ease(tick / ticks)), velocity=velocity)
+        velocity = (targets[ahead] - targets[behind]) / ((ahead - behind) * period)
+        world.set_arm_target(targets[tick], velocity=velocity)
         world.step(timing.control_every)
     world.set_arm_target(path.at(1.0))
     return ticks * period
@@ -170,7 +171,7 @@ class _Path:
         self.cumulative = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(waypoints, axis=0), axis=1))])
 
     def at(self, s: float) -> np.ndarray:
-        if len(self.waypoints) < 2 or self.cumulative[-1] <= 0.0:
+        if self.cumulative[-1] <= 0.0:
             last: np.ndarray = self.waypoints[-1]
             return last
         along = s * self.cumulative[-1]

@@ -19,7 +19,7 @@ import numpy as np
 from nesycr.embodiment import Embodiment
 from nesycr.env.interfaces import ObjectKind, SceneObject
 from nesycr.env.robot.kinematics import HOME, PandaChain
-from nesycr.env.robot.panda import FINGER_RANGE, KP, KV, RobotHandles, robot_handles, weld_name
+from nesycr.env.robot.panda import FINGER_RANGE, RobotHandles, robot_handles, weld_name
 from nesycr.errors import EnvError, MotionError, UnknownObjectError
 
 CHECK_INTERVAL = 30
@@ -91,7 +91,8 @@ class World:
         self._arm_qpos = np.array([self.model.joint(j).qposadr[0] for j in self.robot.arm_joints])
         self._arm_dof = np.array([self.model.joint(j).dofadr[0] for j in self.robot.arm_joints])
         self._arm_act = np.array([self.model.actuator(a).id for a in self.robot.arm_actuators])
-        self._arm_lead = np.array(KV[:7]) / np.array(KP[:7])
+        # kv / kp of each arm actuator (force = kp * ctrl - kp * q - kv * qdot), read off the model.
+        self._arm_lead = -self.model.actuator_biasprm[self._arm_act, 2] / self.model.actuator_gainprm[self._arm_act, 0]
         self._finger_qpos = np.array([self.model.joint(j).qposadr[0] for j in self.robot.finger_joints], dtype=int)
         self._finger_act = np.array([self.model.actuator(a).id for a in self.robot.finger_actuators], dtype=int)
         self._tool_site = self.model.site(self.robot.tool_site).id
@@ -289,11 +290,11 @@ class World:
         self.data.eq_active[eq] = 1
         self._welded = name
         geoms = self._geoms[name]
-        if self._released is not None and self._released != name:
-            self._restore_contacts(force=True)
         if self._released == name:
             self._released = None  # taken again before it came clear: its classes are still saved
         else:
+            if self._released is not None:
+                self._give_back_contacts()
             self._held_classes = (self.model.geom_contype[geoms].copy(), self.model.geom_conaffinity[geoms].copy())
         self.model.geom_contype[geoms] = 0
         self.model.geom_conaffinity[geoms] = HELD_CONAFFINITY
@@ -344,18 +345,23 @@ class World:
                     self.model.geom_contype[g] = FURNITURE_CONTYPE
                     self.model.geom_conaffinity[g] = 1
 
-    def _restore_contacts(self, force: bool = False) -> None:
+    def _restore_contacts(self) -> None:
         """Give a let-go object back its contacts with the robot once it is clear of the tool.
 
         While welded it may sit a few millimetres into the pads or the cup (the grasp pressed
         it); switched back on there, the contacts would kick it as it is set down.
         """
         assert self._released is not None
-        geoms = self._geoms[self._released]
-        for g in [] if force else geoms:
+        for g in self._geoms[self._released]:
             for t in self._tool_geoms:
                 if mujoco.mj_geomDistance(self.model, self.data, int(g), t, RELEASE_GAP, None) < RELEASE_GAP:
                     return
+        self._give_back_contacts()
+
+    def _give_back_contacts(self) -> None:
+        """The let-go object's saved contact classes, now, whether or not it is clear of the tool."""
+        assert self._released is not None
+        geoms = self._geoms[self._released]
         self.model.geom_contype[geoms], self.model.geom_conaffinity[geoms] = self._held_classes
         self._released = None
 

@@ -20,8 +20,6 @@ NEIGHBOUR_RANGE = 0.06
 FINGER_REACH = 0.05
 """Distance from the tool axis to the middle of an open finger (m)."""
 FINGER_DIRECTIONS = 8
-SIDE_APPROACH = 0.06
-"""A handle held from the front is approached level with it over this distance (m)."""
 SIDE_YAW = math.pi / 2
 """Pointing sideways, this yaw keeps the hand's long side level: upright it reaches 9 cm down,
 into the table under a low handle."""
@@ -123,10 +121,10 @@ class Hand:
         from where it is (see `front_of`); the arm then stays low, below what stands on the
         cabinet, where from above the forearm would sweep the cabinet top.
         """
-        centre = self.api.get_obj_pos(handle)
         if pointing != "down":
             self.move_to_position(self.front_of(handle, pointing), pointing=pointing, angle=SIDE_YAW, clearance=0.0)
         else:
+            centre = self.api.get_obj_pos(handle)
             size = self.api.get_obj_size(handle)
             along_x = size[0] >= size[1]
             self.move_to_position([centre[0], centre[1], self.top(handle)], angle=math.pi / 2 if along_x else 0.0)
@@ -144,9 +142,8 @@ class Hand:
     def front_of(self, handle: str, pointing: str, back: float = 0.0) -> list[float]:
         """The point on the handle's face toward the robot side it is approached from, `back` before it."""
         low, high = self.api.get_obj_bbox(handle)
-        centre = self.api.get_obj_pos(handle)
         face = low[1] - back if pointing == "right" else high[1] + back
-        return [centre[0], face, centre[2]]
+        return [(low[0] + high[0]) / 2.0, face, (low[2] + high[2]) / 2.0]
 
     # --- perception helpers ----------------------------------------------------------------
 

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from nesycr.env.experts.hand import SIDE_APPROACH, SIDE_YAW, Hand
+from nesycr.env.experts.hand import SIDE_YAW, Hand
 from nesycr.env.experts.space import open_part
 from nesycr.env.tasks.prismatic import PrismaticTask
 
@@ -15,6 +15,8 @@ TRAVEL_FRACTION = 0.85
 DROP_NOISE = 0.02
 """Half-width of the uniform xy jitter of each drop point, drawn from the expert's generator."""
 LIFT_AFTER_OPEN = 0.05
+SIDE_APPROACH = 0.06
+"""A drawer handle held from the front is approached level with it over this distance (m)."""
 CLEAR_ABOVE_CABINET = 0.09
 """Carrying height above the cabinet top: the cylinders wait there, and the usual 0.12 m rise
 above them would leave the arm's reach, so the tool rises once and glides at this height."""
@@ -63,13 +65,12 @@ def solve_prismatic(hand: Hand, task: PrismaticTask, rng: np.random.Generator) -
         hand.glide_to([x, y, hand.top(cylinder) - hand.height(cylinder) / 2.0])
         hand.take()
         hand.rise_to(safe)
-        centre = api.get_obj_pos(task.drawer)
         low, high = open_part(api, task.drawer, cylinder)
-        centre[0], centre[1] = (low[0] + high[0]) / 2.0, (low[1] + high[1]) / 2.0
         nx, ny = rng.uniform(-DROP_NOISE, DROP_NOISE, size=2)
-        drop_z = centre[2] + api.get_obj_size(task.drawer)[2] + hand.height(cylinder)
+        drop_x, drop_y = (low[0] + high[0]) / 2.0 + nx, (low[1] + high[1]) / 2.0 + ny
+        drop_z = api.get_obj_pos(task.drawer)[2] + api.get_obj_size(task.drawer)[2] + hand.height(cylinder)
         # Hand along x, so its long side stays clear of the cabinet face above the open drawer.
-        hand.glide_to([centre[0] + nx, centre[1] + ny, safe], angle=math.pi / 2)
-        hand.glide_to([centre[0] + nx, centre[1] + ny, drop_z], angle=math.pi / 2)
+        hand.glide_to([drop_x, drop_y, safe], angle=math.pi / 2)
+        hand.glide_to([drop_x, drop_y, drop_z], angle=math.pi / 2)
         hand.let_go()
     slide_drawer(hand, task.handle, task.close_direction, travel)

@@ -81,6 +81,11 @@ def distance_along(start, end):
     b = get_obj_pos(end)
     return max(abs(b[0] - a[0]), abs(b[1] - a[1]))
 ''',
+    "main_axis": '''
+def main_axis(a, b):
+    """0 (x) or 1 (y): the table axis of the larger gap from position a to position b (y on a tie)."""
+    return 1 if abs(b[1] - a[1]) >= abs(b[0] - a[0]) else 0
+''',
     "paddle_start": '''
 def paddle_start(obj, goal):
     """Behind obj as seen from goal, 1.5 cm off its side, h/1.3 below its top: where closed fingers
@@ -88,7 +93,7 @@ def paddle_start(obj, goal):
     pos = get_obj_pos(obj)
     aim = get_obj_pos(goal)
     size = get_obj_size(obj)
-    axis = 1 if abs(aim[1] - pos[1]) >= abs(aim[0] - pos[0]) else 0
+    axis = main_axis(pos, aim)
     side = 1 if aim[axis] > pos[axis] else -1
     start = [pos[0], pos[1], get_obj_bbox(obj)[1][2] - size[2] / 1.3]
     start[axis] = pos[axis] - side * (size[axis] / 2 + 0.015)
@@ -99,7 +104,7 @@ def paddle_angle(obj, goal):
     """The tool yaw that lays the closed fingers across the push (along x for a push along y)."""
     pos = get_obj_pos(obj)
     aim = get_obj_pos(goal)
-    return 1.5707963 if abs(aim[1] - pos[1]) >= abs(aim[0] - pos[0]) else 0.0
+    return 1.5707963 if main_axis(pos, aim) == 1 else 0.0
 ''',
     "paddle_travel": '''
 def paddle_travel(obj, goal):
@@ -107,7 +112,7 @@ def paddle_travel(obj, goal):
     pos = get_obj_pos(obj)
     aim = get_obj_pos(goal)
     size = get_obj_size(obj)
-    axis = 1 if abs(aim[1] - pos[1]) >= abs(aim[0] - pos[0]) else 0
+    axis = main_axis(pos, aim)
     return abs(aim[axis] - pos[axis]) + size[axis] / 2 + 0.015 + 0.02
 ''',
     "is_lid": '''
@@ -165,8 +170,7 @@ def slide_travel(drawer, handle):
     size = get_obj_size(drawer)
     a = get_obj_pos(drawer)
     b = get_obj_pos(handle)
-    axis = 1 if abs(b[1] - a[1]) >= abs(b[0] - a[0]) else 0
-    return 0.85 * size[axis]
+    return 0.85 * size[main_axis(a, b)]
 ''',
 }
 
@@ -177,13 +181,14 @@ HELPERS: Mapping[str, tuple[str, ...]] = MappingProxyType(
         "place_position": ("is_table",),
         "toward": (),
         "distance_along": (),
-        "paddle_start": (),
-        "paddle_angle": (),
-        "paddle_travel": (),
+        "main_axis": (),
+        "paddle_start": ("main_axis",),
+        "paddle_angle": ("main_axis",),
+        "paddle_travel": ("main_axis",),
         "is_lid": (),
         "body_under": (),
         "swing_target": ("body_under",),
-        "slide_travel": (),
+        "slide_travel": ("main_axis",),
     }
 )
 """Every helper in the order a program defines them, with the helpers it calls."""
