@@ -75,7 +75,7 @@ def _run_side(side_key: tuple[ConfigFile, int, Side]) -> dict[str, object]:
     result = demo.result
     return {
         "config": config.name,
-        "density": config.density,
+        "density": config.cell.density,
         "episode": episode_id,
         "side": side.value,
         "embodiment": scenario.embodiment.value,

@@ -12,12 +12,12 @@ density, run side by side in one process. Usage (from the repository root):
 from __future__ import annotations
 
 import argparse
-import json
 import statistics
 from pathlib import Path
 
 from nesycr.bench.episode import execute_episode
 from nesycr.bench.jobs import EpisodeJob
+from nesycr.env.config import load_config_file
 
 DEFAULT_CONFIGS = Path(__file__).resolve().parents[1] / ".." / "shared" / "benchmark" / "official-configs"
 KEYS = ("reasoner", "symbolic", "simulation", "total")
@@ -34,11 +34,12 @@ def main() -> None:
     print("|---|---|---|---:|---:|---:|---:|---:|")
     for density in ("low", "medium", "high"):
         name = f"{args.axis}_{density}"
-        episode = json.loads((args.configs / f"{name}.json").read_text())[args.episode]
+        config = load_config_file(args.configs / f"{name}.json")
+        episode = config.episodes[args.episode]
         samples: dict[str, list[float]] = {k: [] for k in KEYS}
         success = []
         for _ in range(args.repeats):
-            run = execute_episode(EpisodeJob(config_name=name, episode=episode, seed=0))
+            run = execute_episode(EpisodeJob.of(config, episode, seed=0))
             assert run.result is not None
             success.append(run.result.success)
             for k in KEYS:
@@ -46,7 +47,7 @@ def main() -> None:
         med = {k: statistics.median(v) for k, v in samples.items()}
         share = med["symbolic"] / med["total"] if med["total"] else 0.0
         print(
-            f"| {density} | {name} #{episode['episode_id']} | {sum(success)}/{len(success)} | {med['reasoner']:.3f} | "
+            f"| {density} | {name} #{episode.episode_id} | {sum(success)}/{len(success)} | {med['reasoner']:.3f} | "
             f"{med['symbolic']:.3f} | {med['simulation']:.2f} | {med['total']:.2f} | {100 * share:.2f}% |"
         )
 

@@ -1,4 +1,8 @@
-"""Layers import only downward (DESIGN.md): a newcomer can trust the layer table."""
+"""The dependency graph is the one the README's layer table states, and nothing more.
+
+`symbolic` and `policy` are leaves; `reasoning` never sees the simulator; `methods` sees only
+the API's description of it. The top-level modules every layer shares import only each other.
+"""
 
 from __future__ import annotations
 
@@ -8,20 +12,20 @@ from pathlib import Path
 import pytest
 
 SRC = Path(__file__).resolve().parents[2] / "src" / "nesycr"
-ORDER = ("symbolic", "env", "reasoning", "methods", "policy", "bench", "cli")
-SHARED = {"nesycr.errors", "nesycr.embodiment", "nesycr"}
-ALLOWED_EXTRA = {
-    # Code synthesis shows the model the API's description; it never touches the simulator.
-    "methods": {"nesycr.env.api_spec"},
-    # The offline code writer reads the same description of the API.
-    "reasoning": {"nesycr.env.api_spec"},
+SHARED = frozenset({"nesycr.errors", "nesycr.embodiment", "nesycr.vocabulary"})
+LAYERS = ("symbolic", "env", "reasoning", "methods", "policy", "bench", "cli")
+MAY_IMPORT: dict[str, frozenset[str]] = {
+    "symbolic": frozenset(),
+    "policy": frozenset(),
+    "env": frozenset({"symbolic"}),
+    "reasoning": frozenset({"symbolic"}),
+    "methods": frozenset({"symbolic", "reasoning"}),
+    "bench": frozenset({"symbolic", "env", "reasoning", "methods", "policy"}),
+    "cli": frozenset({"symbolic", "env", "reasoning", "methods", "policy", "bench"}),
 }
-FORBIDDEN = {
-    "env": {"reasoning", "methods", "policy", "bench", "cli"},
-    "reasoning": {"methods", "policy", "bench", "cli", "env"},
-    "methods": {"policy", "bench", "cli", "env"},
-    "policy": {"methods", "reasoning", "bench", "cli", "env"},
-    "symbolic": set(ORDER) - {"symbolic"},
+MODULES_ALSO: dict[str, frozenset[str]] = {
+    # Code synthesis shows the model the API's description; it never touches the simulator.
+    "methods": frozenset({"nesycr.env.api_spec"}),
 }
 
 
@@ -31,19 +35,48 @@ def imports_of(path: Path) -> set[str]:
     for node in ast.walk(tree):
         if isinstance(node, ast.Import):
             names.update(alias.name for alias in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.module == "nesycr":
+            names.update(f"nesycr.{alias.name}" for alias in node.names)
         elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
             names.add(node.module)
-    return {n for n in names if n == "nesycr" or n.startswith("nesycr.")}
+        elif isinstance(node, ast.ImportFrom) and node.level > 0:
+            names.add("<relative import>")
+    return {n for n in names if n.startswith("nesycr.") or n in ("nesycr", "<relative import>")}
 
 
-@pytest.mark.parametrize("layer", ORDER)
-def test_layer_imports_only_downward(layer: str) -> None:
+def breaches(layer: str) -> list[str]:
     bad: list[str] = []
     for path in sorted((SRC / layer).rglob("*.py")):
-        for name in imports_of(path):
-            if name in SHARED or name in ALLOWED_EXTRA.get(layer, set()):
+        for name in sorted(imports_of(path)):
+            if name in SHARED or name in MODULES_ALSO.get(layer, frozenset()):
                 continue
-            target = name.split(".")[1]
-            if target in FORBIDDEN.get(layer, set()):
+            target = name.split(".")[1] if name.startswith("nesycr.") else name
+            if target != layer and target not in MAY_IMPORT[layer]:
                 bad.append(f"{path.relative_to(SRC)} imports {name}")
-    assert not bad, "\n".join(bad)
+    return bad
+
+
+@pytest.mark.parametrize("layer", LAYERS)
+def test_layer_imports_only_what_the_table_allows(layer: str) -> None:
+    assert not breaches(layer), "\n".join(breaches(layer))
+
+
+def test_shared_modules_import_only_each_other() -> None:
+    for name in SHARED:
+        path = SRC / f"{name.split('.')[1]}.py"
+        assert imports_of(path) <= SHARED, f"{path.name} imports {imports_of(path) - SHARED}"
+
+
+def test_every_package_is_a_layer_or_a_shared_module() -> None:
+    packages = {p.name for p in SRC.iterdir() if p.is_dir() and (p / "__init__.py").exists()}
+    modules = {f"nesycr.{p.stem}" for p in SRC.glob("*.py") if p.stem != "__init__"}
+    assert packages == set(LAYERS)
+    assert modules == SHARED
+
+
+def test_the_check_catches_an_upward_import(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    fake = tmp_path / "nesycr"
+    (fake / "reasoning").mkdir(parents=True)
+    (fake / "reasoning" / "peek.py").write_text("from nesycr.env.world import World\n")
+    monkeypatch.setattr(f"{__name__}.SRC", fake)
+    assert breaches("reasoning") == ["reasoning/peek.py imports nesycr.env.world"]

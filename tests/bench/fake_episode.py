@@ -11,19 +11,11 @@ from nesycr.bench.results import EpisodeResult, SubtaskResult
 
 def fake_episode(job: EpisodeJob) -> EpisodeResult:
     time.sleep(float(os.environ.get("FAKE_EPISODE_SECONDS", "0.05")))
-    tasks = [s["task"] for s in job.episode["target_subtasks"]]
+    tasks = [s.task for s in job.episode.target_subtasks]
     n_ok = (job.episode_id + job.seed) % (len(tasks) + 1)
     outcomes = [SubtaskResult(task=t, outcome="full_success" if i < n_ok else "fail") for i, t in enumerate(tasks)]
-    return EpisodeResult(
-        config=job.config_name,
-        episode_id=job.episode_id,
-        seed=job.seed,
-        method=job.method,
-        reasoner=job.reasoner,
-        axis=job.config_name.split("_")[0],
-        density=job.config_name.split("_")[1],
+    return job.result(
         subtasks=tuple(outcomes),
-        n_subtasks=len(tasks),
         goal_label=tuple(tasks),
         goal_sequence=tuple(tasks[:n_ok]),
         timings={"reasoner": 1.0, "symbolic": 0.01, "simulation": 2.0, "total": 3.01},

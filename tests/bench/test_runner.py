@@ -13,25 +13,26 @@ from nesycr.bench.report import load_run, write_report
 from nesycr.bench.results import ResultLog, read_results
 from nesycr.bench.runner import run_bench
 from nesycr.errors import BenchError
+from nesycr.vocabulary import Cell
 
-HERE = Path(__file__).resolve().parent
-FAKE = "fake_episode:fake_episode"
+ROOT = Path(__file__).resolve().parents[2]
+FAKE = "tests.bench.fake_episode:fake_episode"
 
 
 def make_jobs(n: int, config: str = "comb_low") -> list[EpisodeJob]:
     subtasks = [{"task": "pick_place", "variant": 0, "obst_level": 0, "multi_level": 0},
                 {"task": "sweep", "variant": 1, "obst_level": 1, "multi_level": 0}]
     return [
-        EpisodeJob(config_name=config, episode={"episode_id": i, "source_subtasks": subtasks,
-                                                "target_subtasks": subtasks}, seed=s)
+        EpisodeJob(config_name=config, cell=Cell.parse(config), seed=s,
+                   episode={"episode_id": i, "source_subtasks": subtasks, "target_subtasks": subtasks})
         for i in range(n) for s in (0, 1)
     ]
 
 
 @pytest.fixture(autouse=True)
 def _importable(monkeypatch):
-    monkeypatch.syspath_prepend(str(HERE))
-    monkeypatch.setenv("PYTHONPATH", os.pathsep.join([str(HERE), os.environ.get("PYTHONPATH", "")]))
+    monkeypatch.syspath_prepend(str(ROOT))
+    monkeypatch.setenv("PYTHONPATH", os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]))
 
 
 def lines(run: Path) -> list[str]:
@@ -45,8 +46,8 @@ def test_sigkill_then_resume_gives_the_same_lines(tmp_path):
 
     killed = tmp_path / "killed"
     script = (
-        f"import sys; sys.path.insert(0, {str(HERE)!r})\n"
-        "from test_runner import make_jobs\n"
+        f"import sys; sys.path.insert(0, {str(ROOT)!r})\n"
+        "from tests.bench.test_runner import make_jobs\n"
         "from nesycr.bench.runner import run_bench\n"
         "from pathlib import Path\n"
         f"run_bench(make_jobs(12), Path({str(killed)!r}), workers=2, function={FAKE!r}, show_progress=False)\n"
@@ -93,7 +94,8 @@ def test_resume_refuses_other_jobs_and_fresh_run_refuses_existing(tmp_path):
 def test_crashes_and_dead_workers_are_recorded_failures(tmp_path):
     jobs = make_jobs(4)
     run = tmp_path / "run"
-    results = run_bench(jobs, run, workers=2, function="fake_episode:exploding_episode", show_progress=False)
+    results = run_bench(jobs, run, workers=2, function="tests.bench.fake_episode:exploding_episode",
+                        show_progress=False)
     assert sorted(r.key for r in results) == sorted(j.key for j in jobs)
     by_id = {}
     for r in results:
@@ -119,7 +121,7 @@ def test_report_writes_tables_and_plots(tmp_path):
 @pytest.mark.parametrize("workers", [0, 1])
 def test_a_hung_episode_is_stopped_and_recorded(tmp_path, workers):
     jobs = make_jobs(2)
-    results = run_bench(jobs, tmp_path / "run", workers=workers, function="fake_episode:hanging_episode",
+    results = run_bench(jobs, tmp_path / "run", workers=workers, function="tests.bench.fake_episode:hanging_episode",
                         episode_timeout=0.5, show_progress=False)
     assert sorted(r.key for r in results) == sorted(j.key for j in jobs)
     hung = [r for r in results if r.episode_id == 0]

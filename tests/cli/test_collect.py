@@ -56,13 +56,13 @@ def test_collect_both_sides_then_resume(app: typer.Typer, config_file: Path, tmp
     args = ["collect", str(config_file), "--episodes", "0", "--side", "both", "--no-images", "--out", str(out)]
     result = runner.invoke(app, args)
     assert result.exit_code == 0, result.output
-    source = load(out / "comb_low" / "episode_0_source")
-    target = load(out / "comb_low" / "episode_0_target")
+    source = load(out / "comb_low" / "episode_0_source_seed_0")
+    target = load(out / "comb_low" / "episode_0_target_seed_0")
     assert source.result.success and target.result.success
     assert source.embodiment.value == "suction" and target.embodiment.value == "gripper"
     assert source.config_name == "comb_low" and source.views == ()
-    assert not (out / "comb_low" / "episode_1_source").exists()
-    manifest = out / "comb_low" / "episode_0_source" / "manifest.json"
+    assert not (out / "comb_low" / "episode_1_source_seed_0").exists()
+    manifest = out / "comb_low" / "episode_0_source_seed_0" / "manifest.json"
     written = manifest.stat().st_mtime_ns
     again = runner.invoke(app, args)
     assert again.exit_code == 0, again.output
@@ -73,9 +73,9 @@ def test_collect_with_images(app: typer.Typer, config_file: Path, tmp_path: Path
     out = tmp_path / "demos"
     result = CliRunner().invoke(app, ["collect", str(config_file), "--episodes", "1:", "--out", str(out)])
     assert result.exit_code == 0, result.output
-    demo = load(out / "comb_low" / "episode_1_source")
+    demo = load(out / "comb_low" / "episode_1_source_seed_0")
     assert demo.views == ("top", "front", "back")
-    assert (out / "comb_low" / "episode_1_source" / "frames" / "back_tagged" / "0.png").is_file()
+    assert (out / "comb_low" / "episode_1_source_seed_0" / "frames" / "back_tagged" / "0.png").is_file()
     assert demo.keyframes[-1].png("top", tagged=True).startswith(b"\x89PNG")
 
 
@@ -112,3 +112,19 @@ def test_episode_selection(config_file: Path) -> None:
     for bad in ("x", "3:1", "-1"):
         with pytest.raises(ConfigError):
             collect.parse_selection(bad)
+
+
+def test_collected_demonstrations_are_reused_by_the_bench(app: typer.Typer, config_file: Path, tmp_path: Path) -> None:
+    from nesycr.bench.jobs import EpisodeJob
+    from nesycr.bench.stages import demonstrate
+
+    out = tmp_path / "demos"
+    args = ["collect", str(config_file), "--episodes", "1", "--seed", "1", "--no-images", "--out", str(out)]
+    assert CliRunner().invoke(app, args).exit_code == 0
+    collected = load(out / "comb_low" / "episode_1_source_seed_1")
+    config = load_config_file(config_file)
+    job = EpisodeJob.of(config, config.episode(1), seed=1, demo_dir=str(out))
+    demo, recorded = demonstrate(job, with_images=False, scratch=tmp_path / "scratch")
+    assert not recorded and demo == collected
+    other_seed = EpisodeJob.of(config, config.episode(1), seed=0, demo_dir=str(out))
+    assert demonstrate(other_seed, with_images=False, scratch=tmp_path / "scratch")[1]

@@ -58,3 +58,37 @@ def test_bench_needs_exactly_one_source(tmp_path: Path) -> None:
     result = runner.invoke(app, ["bench", "--out", str(tmp_path / "x")])
     assert result.exit_code != 0
     assert "exactly one of --configs" in result.output
+
+
+@pytest.mark.parametrize(
+    ("args", "says"),
+    [
+        (["bench", "--grid", "--method", "demo2code"], "unknown method 'demo2code'; choose one of: nesycr"),
+        (["bench", "--grid", "--reasoner", "bogus"], "unknown reasoner 'bogus'; choose one of: offline, llm"),
+        (["bench", "--grid", "--episode-timeout", "-5"], "--episode-timeout must be a positive number"),
+        (["bench", "--grid", "--episode-timeout", "nan"], "--episode-timeout must be a positive number"),
+        (["bench", "--grid", "--category", "obst_low"], "applies to one config file"),
+        (["run", "--method", "bogus"], "unknown method 'bogus'"),
+        (["run", "--reasoner", "gpt"], "unknown reasoner 'gpt'"),
+        (["run", "--category", "kine_low"], "--category 'kine_low' is not '<axis>_<density>'"),
+    ],
+)
+def test_bad_names_are_refused_before_any_episode_runs(tmp_path: Path, args: list[str], says: str) -> None:
+    out = tmp_path / "out"
+    result = runner.invoke(app, [*args, "--out", str(out)])
+    assert result.exit_code == 2, result.output
+    assert says in " ".join(result.output.split()), result.output
+    assert not (out / "results.jsonl").exists() and not (out / "result.json").exists()
+
+
+def test_a_config_file_of_any_name_runs_in_the_cell_its_episodes_or_the_option_give(tmp_path: Path) -> None:
+    from nesycr.bench.defaults import DEFAULT_EPISODE
+    from nesycr.bench.plan import load_configs
+    from nesycr.cli.choices import parse_cell
+
+    mine = tmp_path / "my_tasks.json"
+    mine.write_text(json.dumps([DEFAULT_EPISODE]))
+    (inferred,) = load_configs(mine)
+    assert inferred.name == "my_tasks" and inferred.cell.name == "comb_low"
+    (chosen,) = load_configs(mine, cell=parse_cell("comb_high"))
+    assert chosen.cell.exploration_budget == 30

@@ -9,15 +9,17 @@ import pytest
 
 from nesycr.bench.episode import execute_episode
 from nesycr.bench.jobs import EpisodeJob
+from nesycr.env.config import load_config_file, parse_config
 
 CONFIGS = Path(__file__).resolve().parents[2] / ".." / "shared" / "benchmark" / "official-configs"
 
-pytestmark = pytest.mark.skipif(not CONFIGS.is_dir(), reason="../shared/benchmark is not beside the repository")
+# Only the tests that read the reference episodes need ../shared; the rest use the built-in defaults.
+needs_shared = pytest.mark.skipif(not CONFIGS.is_dir(), reason="../shared/benchmark is not beside the repository")
 
 
 def reference_job(config: str, index: int, **options: object) -> EpisodeJob:
-    episodes = json.loads((CONFIGS / f"{config}.json").read_text())
-    return EpisodeJob(config_name=config, episode=episodes[index], seed=0, **options)
+    loaded = load_config_file(CONFIGS / f"{config}.json")
+    return EpisodeJob.of(loaded, loaded.episodes[index], seed=0, **options)
 
 
 def assert_full_pipeline_success(job: EpisodeJob) -> None:
@@ -29,18 +31,21 @@ def assert_full_pipeline_success(job: EpisodeJob) -> None:
     assert result.policy_status == "completed", (result.errors, run.program.source if run.program else None)
     assert not result.errors, result.errors
     assert result.success, (result.subtasks, result.goal_sequence)
-    assert len(result.subtasks) == result.n_subtasks == len(job.episode["target_subtasks"])
+    assert len(result.subtasks) == result.n_subtasks == len(job.episode.target_subtasks)
 
 
+@needs_shared
 @pytest.mark.parametrize("config", ["obst_low", "affo_low", "grip_low", "vacu_low", "comb_low"])
 def test_reference_episode_succeeds_through_the_whole_pipeline(config: str) -> None:
     assert_full_pipeline_success(reference_job(config, 0))
 
 
+@needs_shared
 def test_renamed_objects_variant_succeeds() -> None:
     assert_full_pipeline_success(reference_job("comb_low", 0, rename_objects=True))
 
 
+@needs_shared
 def test_no_adaptation_control_fails_where_adaptation_is_needed() -> None:
     run = execute_episode(reference_job("obst_low", 0, method="no_adaptation"))
     assert run.result is not None and not run.result.success
@@ -51,7 +56,8 @@ def test_artifacts_are_written(tmp_path: Path) -> None:
     from nesycr.methods.specification import TaskSpecification
 
     out = tmp_path / "run"
-    job = EpisodeJob(config_name=DEFAULT_CONFIG_NAME, episode=DEFAULT_EPISODE, artifacts_dir=str(out))
+    default = parse_config([DEFAULT_EPISODE], name=DEFAULT_CONFIG_NAME, source="built-in")
+    job = EpisodeJob.of(default, default.episodes[0], artifacts_dir=str(out))
     run = execute_episode(job, render=True)
     assert run.result is not None and run.result.success, run.result
     spec = TaskSpecification.from_json((out / "specification.json").read_text())

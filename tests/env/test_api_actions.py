@@ -5,11 +5,11 @@ from __future__ import annotations
 import time
 
 import pytest
-from robot_test_scene import CUBE_HALF, LID_LENGTH, LID_PIVOT, build_tiny_scene
 
 from nesycr.embodiment import Embodiment
 from nesycr.env.api import ActionCall, PrimitiveAPI
 from nesycr.env.world import World
+from tests.env.robot_test_scene import CUBE_HALF, LID_LENGTH, LID_PIVOT, build_tiny_scene
 
 
 def _api(embodiment: Embodiment, **scene: object) -> tuple[PrimitiveAPI, list[ActionCall]]:

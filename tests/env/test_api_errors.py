@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 import pytest
-from robot_test_scene import CUBE_HALF, build_tiny_scene
 
 from nesycr.embodiment import Embodiment
 from nesycr.env.api import PrimitiveAPI
-from nesycr.env.api_spec import PRIMITIVES
+from nesycr.env.api_spec import PRIMITIVES, primitives_for
 from nesycr.env.world import World
 from nesycr.errors import (
     EmbodimentError,
@@ -16,6 +15,7 @@ from nesycr.errors import (
     NoFreeSpaceError,
     UnknownObjectError,
 )
+from tests.env.robot_test_scene import CUBE_HALF, build_tiny_scene
 
 _ARGS = {"grasp_handle": ("hinge_handle",), "attach_vacuum_handle": ("hinge_handle",)}
 
@@ -33,7 +33,7 @@ def test_primitive_of_the_other_robot_raises(primitive) -> None:  # type: ignore
         getattr(api, primitive.name)(*_ARGS.get(primitive.name, ()))
     assert calls == [] and api.world.step_count == steps
     assert primitive.name not in api.functions()
-    assert primitive.name in api.functions(primitive.embodiment)
+    assert primitive.name in {p.name for p in primitives_for(primitive.embodiment)}
 
 
 @pytest.mark.parametrize(

@@ -7,7 +7,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from robot_test_scene import build_tiny_scene
 
 from nesycr.embodiment import Embodiment
 from nesycr.env.api import PrimitiveAPI
@@ -15,6 +14,7 @@ from nesycr.env.config import Side, load_config_file
 from nesycr.env.robot.kinematics import tool_yaw
 from nesycr.env.scene import build_scenario
 from nesycr.env.world import World
+from tests.env.robot_test_scene import build_tiny_scene
 
 CONFIGS = Path(__file__).resolve().parents[2] / ".." / "shared" / "benchmark" / "official-configs"
 

@@ -6,12 +6,12 @@ import ast
 import inspect
 
 import pytest
-from robot_test_scene import build_tiny_scene
 
 from nesycr.embodiment import Embodiment
 from nesycr.env.api import PrimitiveAPI
 from nesycr.env.api_spec import PRIMITIVE_NAMES, PRIMITIVES, api_reference, primitive, primitives_for
 from nesycr.env.world import World
+from tests.env.robot_test_scene import build_tiny_scene
 
 
 def _documented(signature: str) -> list[tuple[str, object]]:

@@ -88,7 +88,7 @@ def test_suction_recording_uses_vacuum_calls_only() -> None:
 
 
 def test_failed_expert_is_recorded_as_failed(tmp_path: Path) -> None:
-    def stumbling_expert(api, tasks, embodiment, rng) -> None:  # type: ignore[no-untyped-def]
+    def stumbling_expert(api, tasks, rng) -> None:  # type: ignore[no-untyped-def]
         api.move_gripper_to(tasks[0].goal_objects[0], depth=0.015)
         raise MotionError("the cube slipped (test)")
 

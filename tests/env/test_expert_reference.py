@@ -38,7 +38,7 @@ def _features(case: Case) -> set[tuple[str, ...]]:
     config, episode_id, side = case
     scenario = config.scenario(episode_id, side)
     ee = scenario.embodiment.value
-    found = {("density", config.density), ("axis", config.axis), ("embodiment", ee)}
+    found = {("density", config.cell.density), ("axis", config.cell.axis), ("embodiment", ee)}
     for sub in scenario.subtasks:
         found |= {("task-obst", sub.task, str(sub.obst_level)), ("task-ee", sub.task, ee)}
         found.add(("task-multi", sub.task, str(sub.multi_level)))

@@ -35,8 +35,8 @@ def _side(embodiment: Embodiment) -> ScenarioSide:
 def test_misplaced_pieces_stand_on_the_board(embodiment: Embodiment) -> None:
     seen: list[tuple[str, float, list[list[float]], list[list[float]]]] = []
 
-    def only_return(api: Primitives, tasks: Sequence[Task], ee: Embodiment, rng: np.random.Generator) -> None:
-        hand = Hand(api, ee)
+    def only_return(api: Primitives, tasks: Sequence[Task], rng: np.random.Generator) -> None:
+        hand = Hand(api)
         (task,) = tasks
         assert isinstance(task, SweepTask) and task.misplaced
         for piece in task.misplaced:

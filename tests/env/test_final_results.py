@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from nesycr.env.demonstration import FINAL_ROUNDS, FINAL_STEPS, final_results
+from nesycr.env.scenario import FINAL_ROUNDS, FINAL_STEPS, LiveScenario
 from nesycr.env.tasks.base import Outcome
 
 
@@ -12,6 +12,11 @@ class StepCounter:
 
     def step(self, n: int = 1) -> None:
         self.steps += n
+
+
+def judge(world: StepCounter, tracker: Tracker) -> tuple[tuple[str, Outcome], ...]:
+    live = LiveScenario(side=None, scene=None, world=world, tracker=tracker, api=None)  # type: ignore[arg-type]
+    return live.judge()
 
 
 class Tracker:
@@ -31,13 +36,13 @@ class Tracker:
 
 def test_checks_stop_at_the_first_round_that_resolves_everything() -> None:
     world = StepCounter()
-    result = final_results(world, Tracker(world, needed=3 * FINAL_STEPS))  # type: ignore[arg-type]
+    result = judge(world, Tracker(world, needed=3 * FINAL_STEPS))
     assert result == (("sweep", Outcome.FULL_SUCCESS),)
     assert world.steps == 3 * FINAL_STEPS
 
 
 def test_a_scene_that_never_settles_is_judged_after_the_last_round() -> None:
     world = StepCounter()
-    result = final_results(world, Tracker(world, needed=None))  # type: ignore[arg-type]
+    result = judge(world, Tracker(world, needed=None))
     assert result == (("sweep", Outcome.FAIL),)
     assert world.steps == FINAL_ROUNDS * FINAL_STEPS

@@ -12,11 +12,11 @@ import math
 
 import numpy as np
 import pytest
-from robot_test_scene import build_tiny_scene
 
 from nesycr.embodiment import Embodiment
 from nesycr.env.api import PrimitiveAPI
 from nesycr.env.world import World
+from tests.env.robot_test_scene import build_tiny_scene
 
 MAX_LAG = 0.06
 """Largest joint lag (rad) allowed during a motion; without the speed feed and the heavier

@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import pytest
-from fake_world_view import FakeWorld, box, cube_at
 
 from nesycr.embodiment import Embodiment
 from nesycr.env.interfaces import ObjectKind
 from nesycr.env.observer import observe
 from nesycr.env.rules import is_closed, is_open, progress
 from nesycr.symbolic import DEFAULT_PREDICATES
+from tests.env.fake_world_view import FakeWorld, box, cube_at
 
 TOY_BOX = box((0.33, 0.225, 0.505), (0.47, 0.375, 0.55))
 HINGE = (-0.785, 0.8)

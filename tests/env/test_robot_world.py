@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from robot_test_scene import CUBE_HALF, build_tiny_scene
 
 from nesycr.embodiment import Embodiment
 from nesycr.env.api import PrimitiveAPI
-from nesycr.env.world import CHECK_INTERVAL, World, segment_hits_box
+from nesycr.env.rules import CHECK_INTERVAL
+from nesycr.env.world import World, segment_hits_box
 from nesycr.errors import EnvError, MotionError, UnknownObjectError
+from tests.env.robot_test_scene import CUBE_HALF, build_tiny_scene
 
 
 def test_boxes_of_objects_and_floor() -> None:

@@ -6,7 +6,6 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 import pytest
-from scene_view import SceneView
 
 from nesycr.embodiment import Embodiment
 from nesycr.env.config import SubtaskConfig
@@ -14,6 +13,7 @@ from nesycr.env.observer import observe
 from nesycr.env.rules import is_closed, is_open
 from nesycr.env.scene import CAMERAS, build_scene, look_at_quat
 from nesycr.env.tasks import PickPlaceTask, SweepTask
+from tests.env.scene_view import SceneView
 
 SETTLE = 300
 
@@ -188,4 +188,4 @@ def test_build_scenario_takes_the_side_robot() -> None:
         {"episode_id": 2, "source_subtasks": [sub], "target_subtasks": [sub], "ee_type": "gripper"}
     )
     target = build_scenario(ep.side(Side.TARGET, seed=1), with_robot=False)
-    assert target.embodiment is Embodiment.SUCTION and target.seed == 1 and target.embodiment_atom
+    assert target.embodiment is Embodiment.SUCTION and target.seed == 1

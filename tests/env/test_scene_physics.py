@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import numpy as np
-from scene_view import SceneView
 
 from nesycr.embodiment import Embodiment
 from nesycr.env.config import SubtaskConfig
 from nesycr.env.observer import observe
+from nesycr.env.rules import CHECK_INTERVAL
 from nesycr.env.scene import build_scene
-from nesycr.env.tasks import CHECK_INTERVAL, Outcome, SubtaskTracker, Task
+from nesycr.env.tasks import Outcome, SubtaskTracker, Task
+from tests.env.scene_view import SceneView
 
 
 def setup(name: str, variant: int, obst: int, multi: int) -> tuple[SceneView, Task]:

@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-from fake_world_view import FakeWorld, from_tasks, move_into
-
 from nesycr.env.config import SubtaskConfig
 from nesycr.env.tasks import CompositeTracker, Outcome, SubtaskTracker, Task, build_tasks
+from tests.env.fake_world_view import FakeWorld, from_tasks, move_into
 
 
 def tasks_of(*specs: tuple[str, int, int, int], episode: int = 0) -> tuple[Task, ...]:

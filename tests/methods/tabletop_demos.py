@@ -99,7 +99,7 @@ def problem(
     target_facts: Iterable[str],
     *,
     embodiment: Embodiment = Embodiment.GRIPPER,
-    budget: int | None = 10,
+    budget: int = 10,
     instruction: str = "do the task",
 ) -> TransferProblem:
     target: State = frozenset(atoms("(GripperOpen)", "(FingerGripper)", *target_facts))

@@ -3,7 +3,17 @@
 from __future__ import annotations
 
 import pytest
-from tabletop_demos import (
+
+from nesycr.embodiment import Embodiment
+from nesycr.methods.nesycr import NeSyCR
+from nesycr.methods.problem import TransferProblem
+from nesycr.methods.specification import TaskSpecification
+from nesycr.reasoning.offline import OfflineReasoner
+from nesycr.reasoning.protocol import GoalRequest
+from nesycr.symbolic.atoms import Atom, Literal
+from nesycr.symbolic.execution import Typing, rollout
+from nesycr.symbolic.predicates import FINGER_PREDICATES, VACUUM_PREDICATES
+from tests.methods.tabletop_demos import (
     COMPOSITE_OBSTACLES,
     DRAWER,
     HINGE_FACTS,
@@ -19,16 +29,6 @@ from tabletop_demos import (
     suction,
     sweep_demo,
 )
-
-from nesycr.embodiment import Embodiment
-from nesycr.methods.nesycr import NeSyCR
-from nesycr.methods.problem import TransferProblem
-from nesycr.methods.specification import TaskSpecification
-from nesycr.reasoning.offline import OfflineReasoner
-from nesycr.reasoning.protocol import GoalRequest
-from nesycr.symbolic.atoms import Atom, Literal
-from nesycr.symbolic.execution import Typing, rollout
-from nesycr.symbolic.predicates import FINGER_PREDICATES, VACUUM_PREDICATES
 
 
 def solve(p: TransferProblem) -> TaskSpecification:

@@ -5,7 +5,6 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 import pytest
-from tabletop_demos import PICK_FACTS, pick_place_demo, problem
 
 from nesycr.errors import PatchError
 from nesycr.methods.adaptation import adapt
@@ -17,6 +16,7 @@ from nesycr.symbolic.atoms import Atom, Literal
 from nesycr.symbolic.operators import Operator
 from nesycr.symbolic.patch import Patch
 from nesycr.symbolic.text import format_operators
+from tests.methods.tabletop_demos import PICK_FACTS, pick_place_demo, problem
 
 
 def op(name: str, effect: str = "GripperOpen") -> Operator:

@@ -3,7 +3,13 @@
 from __future__ import annotations
 
 import pytest
-from tabletop_demos import (
+
+from nesycr.embodiment import Embodiment
+from nesycr.methods.nesycr import NeSyCR
+from nesycr.methods.problem import TransferProblem
+from nesycr.reasoning.offline.naming import action_name
+from nesycr.symbolic.operators import Operator
+from tests.methods.tabletop_demos import (
     COMPOSITE_OBSTACLES,
     HINGE_FACTS,
     PICK_FACTS,
@@ -16,12 +22,6 @@ from tabletop_demos import (
     renamed,
     sweep_demo,
 )
-
-from nesycr.embodiment import Embodiment
-from nesycr.methods.nesycr import NeSyCR
-from nesycr.methods.problem import TransferProblem
-from nesycr.reasoning.offline.naming import action_name
-from nesycr.symbolic.operators import Operator
 
 CASES = {
     "stack": problem(pick_place_demo(), [*PICK_FACTS, "(OnTopOf red_cube floor)", "(OnTopOf blue_cube red_cube)"]),

@@ -1,41 +1,17 @@
-"""Task specification JSON, Table 5 budgets, the method registry and the no-adaptation control."""
+"""Task specification JSON, the method registry and the no-adaptation control."""
 
 from __future__ import annotations
 
 import pytest
-from tabletop_demos import HINGE_FACTS, PICK_FACTS, hinge_demo, pick_place_demo, problem
 
 from nesycr.embodiment import Embodiment
 from nesycr.errors import ConfigError
-from nesycr.methods.budget import exploration_budget
 from nesycr.methods.nesycr import NeSyCR
 from nesycr.methods.no_adaptation import NoAdaptation
 from nesycr.methods.problem import Method
 from nesycr.methods.registry import make_method, method_names
 from nesycr.methods.specification import TaskSpecification
-
-
-@pytest.mark.parametrize(
-    ("axis", "density", "budget"),
-    [
-        ("affo", "low", 10),
-        ("obst", "medium", 10),
-        ("grip", "high", 20),
-        ("vacu", "high", 20),
-        ("comb", "low", 15),
-        ("comb", "medium", 15),
-        ("comb", "high", 30),
-    ],
-)
-def test_table_5_budgets(axis: str, density: str, budget: int) -> None:
-    assert exploration_budget(axis, density) == budget
-
-
-def test_unknown_axis_or_density_is_refused() -> None:
-    with pytest.raises(ConfigError, match="unknown axis 'kine'"):
-        exploration_budget("kine", "low")
-    with pytest.raises(ConfigError, match="unknown density 'med'"):
-        exploration_budget("obst", "med")
+from tests.methods.tabletop_demos import HINGE_FACTS, PICK_FACTS, hinge_demo, pick_place_demo, problem
 
 
 def test_specification_json_round_trip_keeps_operators_and_trace() -> None:
@@ -61,7 +37,7 @@ def test_json_that_is_not_a_specification_is_refused() -> None:
 def test_registry_builds_every_method_by_name() -> None:
     assert set(method_names()) >= {"nesycr", "no_adaptation"}
     for name in method_names():
-        method = make_method(name, budget=3)
+        method = make_method(name, max_tries=3)
         assert isinstance(method, Method) and method.name == name
     with pytest.raises(ConfigError, match="unknown method 'nesycr2'"):
         make_method("nesycr2")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
+from dataclasses import replace
 
 import pytest
 
@@ -56,7 +57,7 @@ class Scripted:
 
 def test_the_request_carries_the_full_operators_and_the_target_api() -> None:
     reasoner = Scripted("activate_vacuum()\n")
-    program = synthesise(SPEC, reasoner, "suction", feedback="the last program was refused")  # type: ignore[arg-type]
+    program = synthesise(SPEC, reasoner, feedback="the last program was refused")  # type: ignore[arg-type]
     (request,) = reasoner.requests
     assert request.procedure == (APPROACH, ATTACH)
     assert request.objects == SPEC.objects and request.instruction == SPEC.instruction
@@ -74,13 +75,13 @@ def test_the_request_carries_the_full_operators_and_the_target_api() -> None:
 
 
 def test_a_custom_api_text_replaces_the_benchmark_one() -> None:
-    request = code_request(SPEC, Embodiment.GRIPPER, api_reference="def wave() -> None: ...")
+    request = code_request(SPEC, api_reference="def wave() -> None: ...")
     assert request.api_reference == "def wave() -> None: ..."
-    assert request.embodiment is Embodiment.GRIPPER
+    assert request.embodiment is Embodiment.SUCTION
 
 
 def test_the_offline_writer_answers_with_a_program_the_sandbox_accepts() -> None:
-    program = synthesise(SPEC, OfflineReasoner(), Embodiment.SUCTION)
+    program = synthesise(SPEC, OfflineReasoner())
     assert program.reasoner == "offline"
     allowed = {p.name for p in primitives_for(Embodiment.SUCTION)}
     checked = check_program(program.source, allowed)
@@ -99,7 +100,7 @@ This uses only the given functions."""
 
 
 def test_prose_around_the_python_block_is_dropped() -> None:
-    program = synthesise(SPEC, Scripted(ANSWER), Embodiment.SUCTION)  # type: ignore[arg-type]
+    program = synthesise(SPEC, Scripted(ANSWER))  # type: ignore[arg-type]
     assert program.source == 'move_gripper_to("red_cube", depth=0.0)\nactivate_vacuum()\n'
     assert program.answer == ANSWER
 
@@ -137,11 +138,12 @@ def test_an_answer_without_exactly_one_program_is_refused(answer: str, why: str)
 
 def test_an_answer_that_is_not_text_is_refused() -> None:
     with pytest.raises(ReasonerError, match=r"scripted.*NoneType"):
-        synthesise(SPEC, Scripted(None), Embodiment.SUCTION)  # type: ignore[arg-type]
+        synthesise(SPEC, Scripted(None))  # type: ignore[arg-type]
 
 
-def test_an_unknown_end_effector_is_a_config_error() -> None:
-    from nesycr.errors import ConfigError
-
-    with pytest.raises(ConfigError, match="'vacuum'"):
-        code_request(SPEC, "vacuum")
+def test_the_program_is_written_for_the_specifications_end_effector() -> None:
+    reasoner = Scripted("close_gripper()\n")
+    program = synthesise(replace(SPEC, embodiment=Embodiment.GRIPPER), reasoner)  # type: ignore[arg-type]
+    (request,) = reasoner.requests
+    assert request.embodiment is program.embodiment is Embodiment.GRIPPER
+    assert "def close_gripper" in request.api_reference and "def activate_vacuum" not in request.api_reference

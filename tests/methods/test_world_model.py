@@ -6,7 +6,6 @@ from collections.abc import Mapping
 from dataclasses import replace
 
 import pytest
-from tabletop_demos import PICK, PICK_FACTS, Scene, atoms, hinge_demo, pick_place_demo
 
 from nesycr.errors import ReasonerError
 from nesycr.methods.goal import default_goal
@@ -25,6 +24,7 @@ from nesycr.symbolic.execution import Typing
 from nesycr.symbolic.operators import Operator
 from nesycr.symbolic.patch import Patch
 from nesycr.symbolic.predicates import DEFAULT_PREDICATES
+from tests.methods.tabletop_demos import PICK, PICK_FACTS, Scene, atoms, hinge_demo, pick_place_demo
 
 
 class Scripted:

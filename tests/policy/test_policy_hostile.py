@@ -6,9 +6,9 @@ import time
 from dataclasses import dataclass
 
 import pytest
-from policy_fake_api import FakeApi, child_processes
 
 from nesycr.policy import Limits, PolicyStatus, run_policy
+from tests.policy.policy_fake_api import FakeApi, child_processes
 
 R, E, T, M, K = (
     PolicyStatus.REJECTED,

@@ -5,9 +5,9 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import pytest
-from policy_fake_api import child_processes
 
 from nesycr.policy import Limits, PolicyStatus, run_policy
+from tests.policy.policy_fake_api import child_processes
 
 mujoco = pytest.importorskip("mujoco")
 

@@ -5,10 +5,10 @@ from __future__ import annotations
 import json
 
 import pytest
-from policy_fake_api import OBJECTS, FakeApi, child_processes
 
 from nesycr.errors import ConfigError, SandboxError
 from nesycr.policy import Limits, PolicyStatus, run_policy
+from tests.policy.policy_fake_api import OBJECTS, FakeApi, child_processes
 
 LIMITS = Limits(cpu_seconds=5, wall_seconds=20, memory_mb=128, max_api_calls=100, max_output_bytes=8192)
 

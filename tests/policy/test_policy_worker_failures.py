@@ -5,10 +5,10 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from policy_fake_api import FakeApi, child_processes
 
 from nesycr.policy import Limits, PolicyStatus, run_policy
 from nesycr.policy import sandbox as sandbox_module
+from tests.policy.policy_fake_api import FakeApi, child_processes
 
 LIMITS = Limits(cpu_seconds=2, wall_seconds=10, memory_mb=64)
 

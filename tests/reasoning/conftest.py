@@ -5,9 +5,10 @@ from __future__ import annotations
 from collections.abc import Iterator
 
 import pytest
-from llm_fake_server import FakeVLM
-from llm_testkit import running_server
 from pytest_httpserver import HTTPServer
+
+from tests.reasoning.llm_fake_server import FakeVLM
+from tests.reasoning.llm_testkit import running_server
 
 
 @pytest.fixture(scope="module")

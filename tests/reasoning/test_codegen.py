@@ -5,7 +5,14 @@ from __future__ import annotations
 import ast
 
 import pytest
-from codegen_fixtures import (
+
+from nesycr.embodiment import Embodiment
+from nesycr.errors import ReasonerError
+from nesycr.policy.check import check_program
+from nesycr.reasoning.offline.codegen import write_program
+from nesycr.reasoning.protocol import CodeRequest
+from nesycr.symbolic import Operator
+from tests.reasoning.codegen_fixtures import (
     CABINET,
     FREE_XY,
     LID_FLAT,
@@ -21,13 +28,6 @@ from codegen_fixtures import (
     sweep,
     unstack,
 )
-
-from nesycr.embodiment import Embodiment
-from nesycr.errors import ReasonerError
-from nesycr.policy.check import check_program
-from nesycr.reasoning.offline.codegen import write_program
-from nesycr.reasoning.protocol import CodeRequest
-from nesycr.symbolic import Operator
 
 G, S = Embodiment.GRIPPER, Embodiment.SUCTION
 BOTH = pytest.mark.parametrize("embodiment", [G, S], ids=["gripper", "suction"])

@@ -50,7 +50,7 @@ def solve_with_written_code(
     program = write_program(CodeRequest(demo.instruction, demo.objects, target, procedure, api_reference=""))
     outcomes: list[PolicyOutcome] = []
 
-    def policy(api, tasks, embodiment, rng) -> None:  # type: ignore[no-untyped-def]
+    def policy(api, tasks, rng) -> None:  # type: ignore[no-untyped-def]
         outcomes.append(run_policy(program, api.functions()))
 
     run = record_demonstration(side(task, obst, target, multi, Side.TARGET), expert=policy)

@@ -6,8 +6,15 @@ import json
 from pathlib import Path
 
 import pytest
-from llm_fake_server import FakeVLM
-from llm_testkit import (
+
+from nesycr.errors import ReasonerError, ReplayMissError
+from nesycr.reasoning.llm.cache import ResponseCache
+from nesycr.reasoning.llm.reasoner import LLMReasoner
+from nesycr.reasoning.llm.request import ChatReply, ChatRequest, user_message
+from nesycr.reasoning.llm.settings import CacheMode, LLMSettings, OutputMode
+from nesycr.reasoning.protocol import Image
+from tests.reasoning.llm_fake_server import FakeVLM
+from tests.reasoning.llm_testkit import (
     PNG,
     cache_files,
     code_request,
@@ -17,13 +24,6 @@ from llm_testkit import (
     settings_for,
     transition_request,
 )
-
-from nesycr.errors import ReasonerError, ReplayMissError
-from nesycr.reasoning.llm.cache import ResponseCache
-from nesycr.reasoning.llm.reasoner import LLMReasoner
-from nesycr.reasoning.llm.request import ChatReply, ChatRequest, user_message
-from nesycr.reasoning.llm.settings import CacheMode, LLMSettings, OutputMode
-from nesycr.reasoning.protocol import Image
 
 
 def request(**changes: object) -> ChatRequest:

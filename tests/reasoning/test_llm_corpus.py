@@ -13,8 +13,12 @@ from collections.abc import Callable
 from typing import Any
 
 import pytest
-from llm_fake_server import FakeVLM, text_of
-from llm_testkit import (
+from pytest_httpserver import HTTPServer
+
+from nesycr.errors import AnswerError
+from nesycr.reasoning.llm.reasoner import LLMReasoner
+from tests.reasoning.llm_fake_server import FakeVLM, text_of
+from tests.reasoning.llm_testkit import (
     GOOD,
     code_request,
     goal_request,
@@ -24,10 +28,6 @@ from llm_testkit import (
     settings_for,
     transition_request,
 )
-from pytest_httpserver import HTTPServer
-
-from nesycr.errors import AnswerError
-from nesycr.reasoning.llm.reasoner import LLMReasoner
 
 CALLS: dict[str, Callable[[LLMReasoner], Any]] = {
     "label_transition": lambda r: r.label_transition(transition_request()),
@@ -290,7 +290,7 @@ def test_a_reordered_search_side_carries_the_procedures_own_text(server: HTTPSer
 
 
 def test_an_answer_cut_off_at_the_token_limit_says_so(server: HTTPServer, fake: FakeVLM) -> None:
-    from llm_fake_server import completion
+    from tests.reasoning.llm_fake_server import completion
 
     fake.queue(
         lambda body, request: completion("Rationale:\nThe robot", finish_reason="length"), GOOD["label_transition"]

@@ -15,13 +15,14 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from llm_fake_server import FakeVLM, error, stage_of
-from llm_testkit import cache_files, running_server
 from typer.testing import CliRunner
 
 from nesycr.bench.episode import execute_episode
 from nesycr.bench.jobs import EpisodeJob
 from nesycr.cli.main import app
+from nesycr.env.config import load_config_file
+from tests.reasoning.llm_fake_server import FakeVLM, error, stage_of
+from tests.reasoning.llm_testkit import cache_files, running_server
 
 CONFIGS = Path(__file__).resolve().parents[2] / ".." / "shared" / "benchmark" / "official-configs"
 
@@ -29,8 +30,8 @@ pytestmark = pytest.mark.skipif(not CONFIGS.is_dir(), reason="../shared/benchmar
 
 
 def job(options: dict[str, Any], config: str = "obst_low") -> EpisodeJob:
-    episode = json.loads((CONFIGS / f"{config}.json").read_text())[0]
-    return EpisodeJob(config_name=config, episode=episode, seed=0, reasoner="llm", reasoner_options=options)
+    loaded = load_config_file(CONFIGS / f"{config}.json")
+    return EpisodeJob.of(loaded, loaded.episodes[0], seed=0, reasoner="llm", reasoner_options=options)
 
 
 @pytest.mark.slow
@@ -76,7 +77,7 @@ def test_a_server_that_fails_every_call_still_yields_a_recorded_episode(tmp_path
         run = execute_episode(job(options))
     result = run.result
     assert result is not None and not result.success
-    assert result.n_subtasks == len(run.job.episode["target_subtasks"])
+    assert result.n_subtasks == len(run.job.episode.target_subtasks)
     assert [e.stage for e in result.errors] == ["specify"]
     assert "HTTP 500: the model crashed" in result.errors[0].message
     assert result.reasoner_usage["label_transition"].failures >= 1

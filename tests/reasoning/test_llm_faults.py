@@ -6,13 +6,13 @@ import json
 from pathlib import Path
 
 import pytest
-from llm_fake_server import FakeVLM, completion, drop, error, stall
-from llm_testkit import GOOD, reasoner_for, settings_for, transition_request
 from pytest_httpserver import HTTPServer
 
 from nesycr.errors import ConfigError, EndpointError, ReasonerError
 from nesycr.reasoning.llm.client import _retry_after
 from nesycr.reasoning.llm.settings import LLMSettings, OutputMode
+from tests.reasoning.llm_fake_server import FakeVLM, completion, drop, error, stall
+from tests.reasoning.llm_testkit import GOOD, reasoner_for, settings_for, transition_request
 
 LABEL = GOOD["label_transition"]
 

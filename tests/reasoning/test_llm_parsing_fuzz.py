@@ -8,12 +8,12 @@ from typing import Any
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from llm_testkit import GOOD, OBJECTS, PROCEDURE
 
 from nesycr.errors import AnswerError
 from nesycr.reasoning.llm.parsing import parse_code, parse_goal, parse_patch, parse_state, parse_transition
 from nesycr.reasoning.llm.vocabulary import Vocabulary
 from nesycr.symbolic.predicates import DEFAULT_PREDICATES
+from tests.reasoning.llm_testkit import GOOD, OBJECTS, PROCEDURE
 
 VOCABULARY = Vocabulary.of(DEFAULT_PREDICATES, OBJECTS)
 PARSERS: dict[str, Callable[[str], Any]] = {

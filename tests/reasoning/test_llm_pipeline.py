@@ -8,11 +8,10 @@ server faults end in recorded outcomes rather than lost episodes.
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
-from llm_fake_server import FakeVLM, error, stage_of
-from llm_testkit import reasoner_for, running_server, settings_for
 
 from nesycr.embodiment import Embodiment
 from nesycr.errors import ReasonerError
@@ -24,6 +23,8 @@ from nesycr.reasoning.offline import OfflineReasoner
 from nesycr.symbolic.atoms import State
 from nesycr.symbolic.execution import rollout
 from nesycr.symbolic.text import parse_state
+from tests.reasoning.llm_fake_server import FakeVLM, error, stage_of
+from tests.reasoning.llm_testkit import reasoner_for, running_server, settings_for
 
 
 def atoms(*text: str) -> State:
@@ -53,6 +54,7 @@ PROBLEM = TransferProblem(
     target_state=TARGET,
     target_objects=("floor", "toy_box", "red_cube", "blue_cube"),
     embodiment=Embodiment.GRIPPER,
+    budget=10,
 )
 
 
@@ -62,7 +64,7 @@ def test_nesycr_adapts_through_the_vlm_reasoner_as_the_offline_one_does(mode: st
         fake = FakeVLM().install(server)
         reasoner = reasoner_for(settings_for(server, output_mode=mode))
         spec = NeSyCR(reasoner=reasoner).specify(PROBLEM)
-        program = synthesise(spec, reasoner, Embodiment.GRIPPER)
+        program = synthesise(spec, reasoner)
     offline = NeSyCR(reasoner=OfflineReasoner()).specify(PROBLEM)
     assert spec.converged
     assert [op.name for op in spec.procedure] == [op.name for op in offline.procedure]
@@ -79,11 +81,11 @@ def test_a_recorded_run_replays_with_the_server_stopped(tmp_path: Path) -> None:
         FakeVLM().install(server)
         recording = reasoner_for(settings_for(server, output_mode="auto", cache_dir=tmp_path))
         recorded = NeSyCR(reasoner=recording).specify(PROBLEM)
-        recorded_program = synthesise(recorded, recording, Embodiment.GRIPPER).source
+        recorded_program = synthesise(recorded, recording).source
     replaying = reasoner_for(LLMSettings(model="fake-vlm", output_mode="auto", cache_dir=tmp_path, cache_mode="replay"))
     replayed = NeSyCR(reasoner=replaying).specify(PROBLEM)
     assert replayed.procedure == recorded.procedure
-    assert synthesise(replayed, replaying, Embodiment.GRIPPER).source == recorded_program
+    assert synthesise(replayed, replaying).source == recorded_program
     assert all(u.cached == u.calls for u in replaying.usage().values())
 
 
@@ -93,7 +95,7 @@ def test_a_failing_server_during_adaptation_is_recorded_in_the_trace() -> None:
         reasoner = reasoner_for(settings_for(server, max_retries=0))
         model = NeSyCR(reasoner=reasoner).world_model(PROBLEM)
         fake.queue(*[lambda body, request: error(503, "overloaded")] * 2)
-        result = NeSyCR(reasoner=reasoner, budget=2).adapt(PROBLEM, model)
+        result = NeSyCR(reasoner=reasoner).adapt(replace(PROBLEM, budget=2), model)
     assert not result.converged and result.used == 2
     assert all("reasoner error" in step.verdict and "HTTP 503" in step.verdict for step in result.trace)
     assert reasoner.usage()["propose_patch"].failures == 2

@@ -5,7 +5,6 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from llm_testkit import code_request, goal_request, observation_request, patch_request, transition_request
 
 from nesycr.errors import ConfigError, ReasonerError
 from nesycr.reasoning.llm import stages
@@ -13,6 +12,13 @@ from nesycr.reasoning.llm.prompts import COMMON, PLACEHOLDER, PromptBook, availa
 from nesycr.reasoning.llm.schemas import TransitionAnswer, strict_schema
 from nesycr.reasoning.llm.settings import CacheMode, LLMSettings, OutputMode
 from nesycr.reasoning.registry import make_reasoner
+from tests.reasoning.llm_testkit import (
+    code_request,
+    goal_request,
+    observation_request,
+    patch_request,
+    transition_request,
+)
 
 
 def test_options_win_over_the_environment_which_wins_over_defaults() -> None:
@@ -93,7 +99,7 @@ def test_every_placeholder_is_filled_by_its_stage() -> None:
 
 
 def test_the_demonstration_context_of_a_label_can_be_left_out() -> None:
-    from llm_testkit import AFTER, BEFORE
+    from tests.reasoning.llm_testkit import AFTER, BEFORE
 
     forms = PromptBook()[COMMON]
     request = transition_request(demonstration=(BEFORE, AFTER, BEFORE))

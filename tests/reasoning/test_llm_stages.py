@@ -5,8 +5,14 @@ from __future__ import annotations
 import json
 
 import pytest
-from llm_fake_server import FakeVLM, stage_of, text_of
-from llm_testkit import (
+from pytest_httpserver import HTTPServer
+
+from nesycr.reasoning.llm import LLMReasoner, make_llm_reasoner
+from nesycr.reasoning.protocol import Reasoner
+from nesycr.symbolic.execution import execute
+from nesycr.symbolic.text import format_operators, parse_operators
+from tests.reasoning.llm_fake_server import FakeVLM, stage_of, text_of
+from tests.reasoning.llm_testkit import (
     AFTER,
     BEFORE,
     GOOD,
@@ -20,12 +26,6 @@ from llm_testkit import (
     settings_for,
     transition_request,
 )
-from pytest_httpserver import HTTPServer
-
-from nesycr.reasoning.llm import LLMReasoner, make_llm_reasoner
-from nesycr.reasoning.protocol import Reasoner
-from nesycr.symbolic.execution import execute
-from nesycr.symbolic.text import format_operators, parse_operators
 
 MODES = ["text", "json_schema", "json_object"]
 

@@ -5,7 +5,6 @@ from __future__ import annotations
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from symbolic_strategies import OBJECTS, atoms, literals, operators, states
 
 from nesycr.errors import SymbolicError
 from nesycr.symbolic import (
@@ -23,6 +22,7 @@ from nesycr.symbolic import (
     violations,
 )
 from nesycr.symbolic.text import parse_condition, parse_operators, parse_state
+from tests.symbolic.symbolic_strategies import OBJECTS, atoms, literals, operators, states
 
 
 def lit(text: str) -> Literal:

@@ -8,8 +8,6 @@ from pathlib import Path
 
 import pytest
 from hypothesis import given, settings
-from planning_tools import tools_or_skip, validate_with_val
-from symbolic_strategies import operators
 
 from nesycr.errors import ParseError, SymbolicError
 from nesycr.symbolic import (
@@ -28,6 +26,8 @@ from nesycr.symbolic import (
     write_problem,
 )
 from nesycr.symbolic.text import parse_operators
+from tests.symbolic.planning_tools import tools_or_skip, validate_with_val
+from tests.symbolic.symbolic_strategies import operators
 
 TIDY = """(define (domain tidy)
   (:requirements :strips :typing :negative-preconditions :universal-preconditions)
@@ -136,7 +136,7 @@ def test_every_supported_ipc_domain_round_trips_and_the_rest_is_refused_clearly(
 
 
 def test_generated_problems_round_trip() -> None:
-    from planning_tools import generator
+    from tests.symbolic.planning_tools import generator
 
     for name, kwargs in [
         ("gripper", {"num_balls": 3}),

@@ -7,7 +7,6 @@ import re
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from symbolic_strategies import conditions, literals, operators, states
 
 from nesycr.errors import ParseError
 from nesycr.symbolic import DEFAULT_PREDICATES, Atom, Forall, Literal, Operator
@@ -22,6 +21,7 @@ from nesycr.symbolic.text import (
     parse_operators,
     parse_state,
 )
+from tests.symbolic.symbolic_strategies import conditions, literals, operators, states
 
 CANONICAL = (
     "ApproachRedCube\n"

@@ -14,9 +14,9 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from planning_tools import Tools, generator, plan_with_fast_downward, tools_or_skip, validate_with_val
 
 from nesycr.symbolic import Domain, PlanStep, Problem, ground_plan, parse_plan, read_domain, read_problem, rollout
+from tests.symbolic.planning_tools import Tools, generator, plan_with_fast_downward, tools_or_skip, validate_with_val
 
 CASES: dict[str, list[dict[str, Any]]] = {
     "blocks_4": [{"num_blocks": 5, "seed": 1}, {"num_blocks": 6, "seed": 2}],

@@ -1,44 +1,36 @@
 """One benchmark episode end to end: demonstrate, specify, synthesise, execute, judge.
 
-Every stage that can fail is caught as the failure of that stage and recorded in the
-result; later stages that depend on it are skipped, and the target task is still judged,
-so a crash never removes an episode from the metrics.
+The stages are functions (`nesycr.bench.stages`); here they run in order, and `attempt` is
+the one place where a stage's failure becomes a recorded failure of that stage. Later
+stages that depend on a failed one are skipped, and the target task is still judged, so a
+crash never removes an episode from the metrics.
 """
 
 from __future__ import annotations
 
 import tempfile
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TypeVar
 
-from nesycr.bench.categories import split_config_name
+from nesycr.bench import stages
 from nesycr.bench.jobs import EpisodeJob
-from nesycr.bench.renaming import alias_map, rename_names, rename_state, renamed_api
 from nesycr.bench.results import EpisodeResult, ErrorRecord, SubtaskResult, dump_json
 from nesycr.bench.timing import Stopwatch, TimedReasoner
-from nesycr.env.api import PrimitiveAPI
-from nesycr.env.api_spec import api_reference
-from nesycr.env.config import ConfigFile, EpisodeConfig, ScenarioSide, Side
-from nesycr.env.demonstration import Demonstration, final_results, load, record_demonstration, save
-from nesycr.env.observer import observe
-from nesycr.env.render import Renderer, world_centres
-from nesycr.env.scene import build_scenario
-from nesycr.env.tasks.composite import CompositeTracker
-from nesycr.env.world import World
+from nesycr.env.config import Side
+from nesycr.env.demonstration import Demonstration
+from nesycr.env.scenario import open_scenario
 from nesycr.errors import BenchError, NesycrError
-from nesycr.methods.budget import exploration_budget
-from nesycr.methods.problem import TransferProblem
 from nesycr.methods.registry import make_method
 from nesycr.methods.specification import TaskSpecification
-from nesycr.methods.synthesis import Program, synthesise
-from nesycr.policy import Limits, PolicyOutcome, describe_rules, run_policy
-from nesycr.reasoning.protocol import Image
+from nesycr.methods.synthesis import Program
+from nesycr.policy import Limits, PolicyOutcome
 from nesycr.reasoning.registry import make_reasoner
 from nesycr.symbolic.atoms import State
 
-IMAGE_REASONERS = frozenset({"llm"})
-"""Reasoners that look at the views; the offline one reads symbolic states only."""
+T = TypeVar("T")
 
 
 @dataclass
@@ -56,46 +48,17 @@ class EpisodeRun:
     images: dict[str, bytes] = field(default_factory=dict)
     result: EpisodeResult | None = None
 
+    def attempt(self, stage: str, step: Callable[[], T]) -> T | None:
+        """Run one stage; its failure is recorded as that stage's, and None stands for its value."""
+        try:
+            return step()
+        except NesycrError as exc:
+            self.errors.append(ErrorRecord(stage=stage, kind=type(exc).__name__, message=str(exc)))
+            return None
 
-def sides(job: EpisodeJob) -> tuple[EpisodeConfig, ScenarioSide, ScenarioSide]:
-    """The job's episode and its source and target scenarios, with the file's embodiment-atom rule."""
-    axis, density = split_config_name(job.config_name)
-    episode = EpisodeConfig.model_validate(job.episode)
-    config = ConfigFile(name=job.config_name, axis=axis, density=density, episodes=(episode,))
-    source = config.scenario(episode.episode_id, Side.SOURCE, job.seed)
-    target = config.scenario(episode.episode_id, Side.TARGET, job.seed)
-    return episode, source, target
-
-
-def demonstration_for(
-    job: EpisodeJob, side: ScenarioSide, *, with_images: bool, scratch: Path
-) -> tuple[Demonstration, bool]:
-    """The source demonstration from the job's cache, or recorded now (and cached); True if recorded.
-
-    Without a cache folder, a demonstration that needs its views is recorded into `scratch`,
-    which must outlive the episode's use of the images.
-    """
-    if job.demo_dir is None:
-        frames_dir = scratch / "demonstration" if with_images else None
-        return record_demonstration(side, frames_dir=frames_dir, config_name=job.config_name), True
-    folder = Path(job.demo_dir) / job.config_name / f"episode_{job.episode_id}_seed_{job.seed}"
-    if (folder / "manifest.json").exists():
-        demo = load(folder)
-        if demo.views or not with_images:
-            return demo, False
-    frames = folder if with_images else None
-    demo = record_demonstration(side, frames_dir=frames, config_name=job.config_name)
-    save(demo, folder)
-    return demo, True
-
-
-def _images(demo_or_world: dict[str, bytes], prefix: str) -> tuple[Image, ...]:
-    return tuple(Image(caption=f"{prefix} {view}", png=png) for view, png in demo_or_world.items())
-
-
-def _render(world: World) -> dict[str, bytes]:
-    with Renderer(world.model) as renderer:
-        return renderer.pngs(world.data, world_centres(world))
+    def note(self, stage: str, kind: str, message: str) -> None:
+        """A stage that produced its value but fell short (the expert's failure, a program that failed)."""
+        self.errors.append(ErrorRecord(stage=stage, kind=kind, message=message))
 
 
 def execute_episode(job: EpisodeJob, *, limits: Limits | None = None, render: bool = False) -> EpisodeRun:
@@ -108,114 +71,69 @@ def _execute_episode(job: EpisodeJob, limits: Limits | None, render: bool, scrat
     started = time.perf_counter()
     clock = Stopwatch()
     run = EpisodeRun(job)
-    episode, source, target = sides(job)
-    axis, density = split_config_name(job.config_name)
-    with_images = job.reasoner in IMAGE_REASONERS
-    reasoner = None
-    names: dict[str, str] = {}
+    reasoner = run.attempt("specify", lambda: TimedReasoner(make_reasoner(job.reasoner, **job.reasoner_options), clock))
+    with_images = reasoner is not None and reasoner.reads_images
 
-    def fail(stage: str, exc: BaseException) -> None:
-        run.errors.append(ErrorRecord(stage=stage, kind=type(exc).__name__, message=str(exc)))
-
-    try:
+    if reasoner is not None:
         with clock.measure("simulation"):
-            run.demonstration, _ = demonstration_for(job, source, with_images=with_images, scratch=scratch)
-        if not run.demonstration.result.success:
-            run.errors.append(
-                ErrorRecord(
-                    stage="demonstration",
-                    kind="ExpertFailed",
-                    message=f"the expert did not fully succeed in the source: {run.demonstration.result}",
-                )
+            recorded = run.attempt(
+                "demonstration", lambda: stages.demonstrate(job, with_images=with_images, scratch=scratch)
             )
-    except NesycrError as exc:
-        fail("demonstration", exc)
+        if recorded is not None:
+            run.demonstration = recorded[0]
+            if not run.demonstration.result.success:
+                message = f"the expert did not fully succeed in the source: {run.demonstration.result}"
+                run.note("demonstration", "ExpertFailed", message)
 
     with clock.measure("simulation"):
-        scene = build_scenario(target)
-        world = World(scene)
-        tracker = CompositeTracker(scene.tasks)
-        world.add_check_hook(tracker.update)
-        api = PrimitiveAPI(world)
-        run.target_state = observe(world, embodiment_atom=target.embodiment_atom)
-        run.target_objects = world.object_names
+        live = open_scenario(job.side(Side.TARGET))
+        run.target_state = live.observe()
+        run.target_objects = live.world.object_names
     before: dict[str, bytes] = {}
     if render or with_images:
         with clock.measure("rendering"):
-            before = _render(world)
+            before = live.render()
             run.images.update({f"before_{k}": v for k, v in before.items()})
 
-    if run.demonstration is not None:
-        try:
-            reasoner = TimedReasoner(make_reasoner(job.reasoner, **job.reasoner_options), clock)
+    names: dict[str, str] = {}
+    demo = run.demonstration
+    if reasoner is not None and demo is not None:
+        names = stages.object_aliases(job, demo, run.target_objects)
+        target_state = run.target_state
+
+        def specify() -> TaskSpecification:
             method = make_method(job.method, reasoner=reasoner)
-            demo = run.demonstration
-            names = alias_map((*demo.objects, *run.target_objects)) if job.rename_objects else {}
-            problem = TransferProblem(
-                instruction=demo.instruction,
-                demo_states=tuple(rename_state(s, names) for s in demo.states),
-                demo_objects=rename_names(demo.objects, names),
-                target_state=rename_state(run.target_state, names),
-                target_objects=rename_names(run.target_objects, names),
-                embodiment=target.embodiment,
-                budget=exploration_budget(axis, density),
-                demo_images=tuple(
-                    _images({v: k.png(v) for v in demo.views}, f"keyframe {k.index}") for k in demo.keyframes
-                )
-                if with_images
-                else (),
-                target_images=_images(before, "target") if with_images else (),
-            )
-            reasoner_before = clock.seconds.get("reasoner", 0.0)
-            method_started = time.perf_counter()
-            run.specification = method.specify(problem)
-            in_reasoner = clock.seconds.get("reasoner", 0.0) - reasoner_before
-            clock.add("symbolic", max(time.perf_counter() - method_started - in_reasoner, 0.0))
-            run.program = synthesise(
-                run.specification,
-                reasoner,
-                target.embodiment,
-                api_reference=api_reference(target.embodiment) + "\n\n" + describe_rules(),
-            )
-        except NesycrError as exc:
-            fail("specify" if run.specification is None else "synthesis", exc)
+            views = before if with_images else {}
+            problem = stages.transfer_problem(job, demo, target_state, run.target_objects, views, names)
+            return stages.specify(method, problem, clock)
+
+        run.specification = run.attempt("specify", specify)
+    if reasoner is not None and run.specification is not None:
+        specification = run.specification
+        run.program = run.attempt("synthesis", lambda: stages.synthesise_program(specification, reasoner))
 
     if run.program is not None:
         with clock.measure("simulation"):
-            functions = api.functions(target.embodiment)
-            if job.rename_objects:
-                functions = renamed_api(functions, names)
-            run.outcome = run_policy(run.program.source, functions, limits)
+            run.outcome = stages.execute(run.program, live, names, limits)
         if not run.outcome.ok:
-            run.errors.append(
-                ErrorRecord(stage="policy", kind=str(run.outcome.status), message=run.outcome.message)
-            )
+            run.note("policy", str(run.outcome.status), run.outcome.message)
     with clock.measure("simulation"):
-        resolved = final_results(world, tracker)
+        resolved = stages.judge(live)
     if render:
         with clock.measure("rendering"):
-            run.images.update({f"after_{k}": v for k, v in _render(world).items()})
+            run.images.update({f"after_{k}": v for k, v in live.render().items()})
 
     seconds = {"reasoner": 0.0, "symbolic": 0.0, "simulation": 0.0, **clock.seconds}
     seconds["total"] = time.perf_counter() - started
-    usage = reasoner.usage() if reasoner is not None else {}
     spec = run.specification
-    run.result = EpisodeResult(
-        config=job.config_name,
-        episode_id=episode.episode_id,
-        seed=job.seed,
-        method=job.method,
-        reasoner=job.reasoner,
-        axis=axis,
-        density=density,
+    run.result = job.result(
         subtasks=tuple(SubtaskResult(task=task, outcome=outcome.value) for task, outcome in resolved),
-        n_subtasks=len(scene.tasks),
-        goal_label=tracker.goal_label,
-        goal_sequence=tracker.goal_sequence,
-        demo_goal_sequence=run.demonstration.result.goal_sequence if run.demonstration else (),
+        goal_label=live.tracker.goal_label,
+        goal_sequence=live.tracker.goal_sequence,
+        demo_goal_sequence=demo.result.goal_sequence if demo is not None else (),
         errors=tuple(run.errors),
         timings=seconds,
-        reasoner_usage=dict(usage),
+        reasoner_usage=dict(reasoner.usage()) if reasoner is not None else {},
         adaptation={
             "converged": spec.converged,
             "budget": spec.budget,

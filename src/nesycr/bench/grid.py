@@ -24,18 +24,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from nesycr.embodiment import Embodiment
-from nesycr.env.config import (
-    AXES,
-    DENSITIES,
-    MULTI_LEVEL_PER_DENSITY,
-    SUBTASKS_PER_DENSITY,
-    TASK_NAMES,
-    ConfigFile,
-    EpisodeConfig,
-    SubtaskConfig,
-    dump_config,
-)
+from nesycr.env.config import ConfigFile, EpisodeConfig, SubtaskConfig, dump_config
 from nesycr.errors import BenchError
+from nesycr.vocabulary import AXES, DENSITIES, MULTI_LEVEL_PER_DENSITY, SUBTASKS_PER_DENSITY, TASK_NAMES, Cell
 
 EPISODES_PER_FILE: Mapping[str, Mapping[str, int]] = {
     **{axis: {"low": 15, "medium": 15, "high": 10} for axis in ("obst", "affo", "grip", "vacu")},
@@ -50,13 +41,13 @@ SEEDS: tuple[int, ...] = (0, 1)
 class Scenario:
     """One evaluation scenario: an episode of a config file under one seed."""
 
-    config_name: str
+    config: ConfigFile
     episode: EpisodeConfig
     seed: int
 
     @property
     def key(self) -> tuple[str, int, int]:
-        return (self.config_name, self.episode.episode_id, self.seed)
+        return (self.config.name, self.episode.episode_id, self.seed)
 
 
 def _pair(rng: random.Random, axis: str, ee_swap: bool) -> tuple[int, int]:
@@ -110,7 +101,7 @@ def generate_grid(seed: int = 0) -> tuple[ConfigFile, ...]:
             count = EPISODES_PER_FILE[axis][density]
             swaps = set(rng.sample(range(count), COMB_EE_SWAPS[density])) if axis == "comb" else set()
             episodes = tuple(_episode(rng, axis, density, i, i in swaps) for i in range(count))
-            files.append(ConfigFile(name=f"{axis}_{density}", axis=axis, density=density, episodes=episodes))
+            files.append(ConfigFile(name=f"{axis}_{density}", cell=Cell(axis, density), episodes=episodes))
     return tuple(files)
 
 
@@ -132,4 +123,4 @@ def scenario_grid(configs: Iterable[ConfigFile], seeds: Sequence[int] = SEEDS) -
     """Every (file, episode, seed): 440 for the full grid with the two default seeds."""
     if not seeds:
         raise BenchError("scenario_grid needs at least one seed")
-    return tuple(Scenario(c.name, ep, s) for c in configs for ep in c.episodes for s in seeds)
+    return tuple(Scenario(c, ep, s) for c in configs for ep in c.episodes for s in seeds)

@@ -1,4 +1,4 @@
-"""An episode to run: which config, which side's seed, which method and reasoner."""
+"""An episode to run: which episode of which grid cell, which seed, which method and reasoner."""
 
 from __future__ import annotations
 
@@ -6,17 +6,21 @@ from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from nesycr.bench.results import episode_key
+from nesycr.bench.results import EpisodeResult, ErrorRecord, episode_key
+from nesycr.env.config import ConfigFile, EpisodeConfig, ScenarioSide, Side
+from nesycr.vocabulary import Cell
 
 
 class EpisodeJob(BaseModel):
-    """Plain data, so a job crosses to a worker process and into a run's settings file."""
+    """Validated once where it is made; it crosses to a worker process as it is."""
 
     model_config = ConfigDict(frozen=True)
 
     config_name: str
-    episode: dict[str, Any]
-    """The episode as in the reference JSON format (episode_id, source/target subtasks, ee_type)."""
+    """The config file's name; with the episode id, seed and method it keys the result line."""
+    cell: Cell
+    """The grid cell (axis, density) the episode is judged and budgeted in."""
+    episode: EpisodeConfig
     seed: int = 0
     method: str = "nesycr"
     reasoner: str = "offline"
@@ -28,10 +32,37 @@ class EpisodeJob(BaseModel):
     artifacts_dir: str | None = None
     """Where the episode writes its specification, program and images; None writes nothing."""
 
+    @classmethod
+    def of(cls, config: ConfigFile, episode: EpisodeConfig, **options: Any) -> EpisodeJob:
+        """A job for one episode of a loaded config file; `options` are the other fields."""
+        return cls(config_name=config.name, cell=config.cell, episode=episode, **options)
+
     @property
     def episode_id(self) -> int:
-        return int(self.episode["episode_id"])
+        return self.episode.episode_id
 
     @property
     def key(self) -> str:
         return episode_key(self.config_name, self.episode_id, self.seed, self.method)
+
+    def side(self, side: Side) -> ScenarioSide:
+        """The source or target scenario of this job's episode under its seed."""
+        return self.episode.scenario(side, self.seed, self.cell)
+
+    def result(self, **outcome: Any) -> EpisodeResult:
+        """The episode's result line: this job's header plus `outcome`'s fields."""
+        return EpisodeResult(
+            config=self.config_name,
+            episode_id=self.episode_id,
+            seed=self.seed,
+            method=self.method,
+            reasoner=self.reasoner,
+            axis=self.cell.axis,
+            density=self.cell.density,
+            n_subtasks=len(self.episode.target_subtasks),
+            **outcome,
+        )
+
+    def failure(self, stage: str, kind: str, message: str, seconds: float = 0.0) -> EpisodeResult:
+        """The line of an episode that ended in `stage` before it could produce its own."""
+        return self.result(errors=(ErrorRecord(stage=stage, kind=kind, message=message),), timings={"total": seconds})

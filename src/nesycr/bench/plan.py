@@ -9,15 +9,19 @@ from typing import Any
 from nesycr.bench.grid import generate_grid, scenario_grid
 from nesycr.bench.jobs import EpisodeJob
 from nesycr.env.config import ConfigFile, load_config_dir, load_config_file
+from nesycr.errors import ConfigError
+from nesycr.vocabulary import Cell
 
 
-def load_configs(source: Path | None, *, grid_seed: int = 0) -> tuple[ConfigFile, ...]:
-    """A folder of `*.json` files, one file, or (None) our own grid."""
+def load_configs(source: Path | None, *, grid_seed: int = 0, cell: Cell | None = None) -> tuple[ConfigFile, ...]:
+    """A folder of `*.json` files, one file (in `cell` if given), or (None) our own grid."""
+    if cell is not None and (source is None or source.is_dir()):
+        raise ConfigError(f"a category ({cell.name}) applies to one config file, not to a folder or the grid")
     if source is None:
         return generate_grid(grid_seed)
     if source.is_dir():
         return load_config_dir(source)
-    return (load_config_file(source),)
+    return (load_config_file(source, cell=cell),)
 
 
 def plan_jobs(
@@ -39,8 +43,9 @@ def plan_jobs(
             continue
         jobs.append(
             EpisodeJob(
-                config_name=scenario.config_name,
-                episode=scenario.episode.model_dump(mode="json", exclude_none=True),
+                config_name=scenario.config.name,
+                cell=scenario.config.cell,
+                episode=scenario.episode,
                 seed=scenario.seed,
                 method=method,
                 reasoner=reasoner,

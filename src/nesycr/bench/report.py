@@ -9,10 +9,10 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from nesycr.bench.categories import CATEGORIES, DENSITIES, DENSITY_LABEL, category_of
 from nesycr.bench.metrics import Metrics, compute_metrics
 from nesycr.bench.results import EpisodeResult, read_results
 from nesycr.errors import BenchError
+from nesycr.vocabulary import AXIS_CATEGORY, CATEGORIES, DENSITIES, DENSITY_LABEL
 
 TIME_KEYS = ("reasoner", "symbolic", "simulation")
 
@@ -24,11 +24,11 @@ class RunSummary:
 
     def cell(self, category: str, density: str) -> Metrics:
         return compute_metrics(
-            [r for r in self.results if r.axis and category_of(r.axis) == category and r.density == density]
+            [r for r in self.results if AXIS_CATEGORY.get(r.axis) == category and r.density == density]
         )
 
     def row_total(self, category: str) -> Metrics:
-        return compute_metrics([r for r in self.results if r.axis and category_of(r.axis) == category])
+        return compute_metrics([r for r in self.results if AXIS_CATEGORY.get(r.axis) == category])
 
     @property
     def total(self) -> Metrics:

@@ -29,10 +29,9 @@ from rich.progress import (
     TimeRemainingColumn,
 )
 
-from nesycr.bench.categories import split_config_name
 from nesycr.bench.defaults import DEFAULT_EPISODE_TIMEOUT
 from nesycr.bench.jobs import EpisodeJob
-from nesycr.bench.results import EpisodeResult, ErrorRecord, ResultLog, dump_json, read_results
+from nesycr.bench.results import EpisodeResult, ResultLog, dump_json, read_results
 from nesycr.errors import BenchError
 
 EpisodeFunction = Callable[[EpisodeJob], EpisodeResult]
@@ -47,32 +46,6 @@ def resolve_function(spec: str) -> EpisodeFunction:
     except (ImportError, AttributeError) as exc:
         raise BenchError(f"cannot load episode function {spec!r}: {exc}") from exc
     return fn
-
-
-def failure_result(
-    job: EpisodeJob, stage: str, kind: str, message: str, seconds: float = 0.0
-) -> EpisodeResult:
-    axis, density = _axis_density(job.config_name)
-    n = len(job.episode.get("target_subtasks", []))
-    return EpisodeResult(
-        config=job.config_name,
-        episode_id=job.episode_id,
-        seed=job.seed,
-        method=job.method,
-        reasoner=job.reasoner,
-        axis=axis,
-        density=density,
-        n_subtasks=n,
-        errors=(ErrorRecord(stage=stage, kind=kind, message=message),),
-        timings={"total": seconds},
-    )
-
-
-def _axis_density(name: str) -> tuple[str, str]:
-    try:
-        return split_config_name(name)
-    except BenchError:
-        return "", ""
 
 
 class EpisodeTimeout(BaseException):
@@ -110,13 +83,13 @@ def guarded_call(spec: str, job: EpisodeJob, timeout: float | None = None) -> Ep
             result = resolve_function(spec)(job)
     except EpisodeTimeout:
         message = f"the episode ran past its limit of {timeout:.0f} s and was stopped"
-        return failure_result(job, "episode", "EpisodeTimeout", message, time.perf_counter() - start)
+        return job.failure("episode", "EpisodeTimeout", message, time.perf_counter() - start)
     except Exception as exc:  # the episode's line must exist whatever went wrong
         tail = "".join(traceback.format_exception_only(type(exc), exc)).strip()
-        return failure_result(job, "episode", type(exc).__name__, tail, time.perf_counter() - start)
+        return job.failure("episode", type(exc).__name__, tail, time.perf_counter() - start)
     if result.key != job.key:
         message = f"episode function returned {result.key} for {job.key}"
-        return failure_result(job, "episode", "BenchError", message)
+        return job.failure("episode", "BenchError", message)
     return result
 
 
@@ -209,7 +182,7 @@ def _run_in_pool(
         for job in reversed(broken):
             if job.key in suspects:
                 message = "the worker process died running this episode"
-                record(failure_result(job, "worker", "WorkerDied", message))
+                record(job.failure("worker", "WorkerDied", message))
             else:
                 suspects.add(job.key)
                 queue.appendleft(job)

@@ -40,6 +40,7 @@ class TimedReasoner:
         self._inner = inner
         self._stopwatch = stopwatch
         self.name = inner.name
+        self.reads_images = inner.reads_images
 
     def _timed(self, stage: str, request: Any) -> Any:
         with self._stopwatch.measure("reasoner"):

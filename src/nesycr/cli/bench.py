@@ -10,6 +10,7 @@ import typer
 from rich.console import Console
 
 from nesycr.bench.defaults import DEFAULT_EPISODE_TIMEOUT
+from nesycr.cli.choices import check_method, check_reasoner, check_seconds, parse_cell
 from nesycr.errors import NesycrError
 
 
@@ -24,6 +25,10 @@ def bench_command(
     method: Annotated[str, typer.Option(help="Method to evaluate (see `nesycr.methods.registry`).")] = "nesycr",
     configs: Annotated[
         Path | None, typer.Option(help="A folder of reference-format config files, or one file.")
+    ] = None,
+    category: Annotated[
+        str | None,
+        typer.Option(help="The grid cell of a --configs file, e.g. obst_low (default: from its name or episodes)."),
     ] = None,
     grid: Annotated[bool, typer.Option(help="Use our generated grid of 220 configurations.")] = False,
     grid_seed: Annotated[int, typer.Option(help="Seed of the generated grid.")] = 0,
@@ -52,13 +57,17 @@ def bench_command(
     console = Console()
     if grid == (configs is not None):
         raise typer.BadParameter("give exactly one of --configs FOLDER and --grid")
+    check_method(method)
+    check_reasoner(reasoner)
+    check_seconds(episode_timeout, "--episode-timeout")
+    cell = parse_cell(category)
     options: dict[str, str] = {k: v for k, v in (("model", model), ("base_url", base_url)) if v is not None}
     if cache_dir is not None:
         options["cache_dir"] = str(cache_dir)
     if replay:
         options["cache_mode"] = "replay"
     try:
-        files = load_configs(configs, grid_seed=grid_seed)
+        files = load_configs(configs, grid_seed=grid_seed, cell=cell)
         jobs = plan_jobs(
             files,
             seeds=_ints(seeds, "--seeds"),

@@ -1,9 +1,11 @@
 """`nesycr collect`: record expert demonstrations for a config file, a selection of it, or the grid.
 
-Each demonstration goes to `OUT/<config>/episode_<id>_<side>/` (manifest.json + frames).
-A folder that already holds a manifest is skipped unless `--overwrite`, so an interrupted
-collection resumes where it stopped. The command exits with status 1 when any expert run
-failed: such demonstrations are still written, marked failed in their manifest.
+Each demonstration goes to `OUT/<config>/episode_<id>_<side>_seed_<seed>/` (manifest.json +
+frames), the layout `nesycr bench --demo-dir OUT` and `nesycr run --demo-dir OUT` read, so a
+collection is reused there. A folder that already holds a manifest is skipped unless
+`--overwrite`, so an interrupted collection resumes where it stopped. The command exits with
+status 1 when any expert run failed: such demonstrations are still written, marked failed in
+their manifest.
 """
 
 from __future__ import annotations
@@ -17,8 +19,10 @@ from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
+from nesycr.cli.choices import parse_cell
 from nesycr.env.config import ConfigFile, EpisodeConfig, Side
 from nesycr.errors import ConfigError, NesycrError
+from nesycr.vocabulary import Cell
 
 SIDE_CHOICES = ("source", "target", "both")
 
@@ -62,13 +66,13 @@ def select_episodes(config: ConfigFile, selection: str | None) -> tuple[EpisodeC
     return chosen
 
 
-def load_configs(path: Path | None, grid: bool, grid_seed: int) -> tuple[ConfigFile, ...]:
+def load_configs(path: Path | None, grid: bool, grid_seed: int, cell: Cell | None = None) -> tuple[ConfigFile, ...]:
     """A config file, every *.json of a folder, or (with --grid) our generated grid."""
     if grid == (path is not None):
         raise ConfigError("give either a config file (or folder of them) or --grid, not both and not neither")
     from nesycr.bench.plan import load_configs as load_source
 
-    return load_source(path, grid_seed=grid_seed)
+    return load_source(path, grid_seed=grid_seed, cell=cell)
 
 
 def parse_sides(choice: str) -> tuple[Side, ...]:
@@ -86,15 +90,14 @@ def scenarios(
                 yield config, episode, side
 
 
-def demo_folder(out: Path, config: str, episode_id: int, side: Side) -> Path:
-    return out / config / f"episode_{episode_id}_{side.value}"
-
-
 def collect_command(
     config: Annotated[
-        Path | None, typer.Argument(help="A config file ({axis}_{density}.json) or a folder of them.")
+        Path | None, typer.Argument(help="A config file (reference format) or a folder of them.")
     ] = None,
     grid: Annotated[bool, typer.Option("--grid", help="Record our generated grid instead of a file.")] = False,
+    category: Annotated[
+        str | None, typer.Option(help="The grid cell of CONFIG, e.g. obst_low (default: from its name or episodes).")
+    ] = None,
     grid_seed: Annotated[int, typer.Option(help="Seed of the generated grid (with --grid).")] = 0,
     episodes: Annotated[
         str | None, typer.Option(help="Episode ids to record: 3, 0:5, 2: or 1,4,7:9 (default: all).")
@@ -106,11 +109,12 @@ def collect_command(
     overwrite: Annotated[bool, typer.Option(help="Re-record folders that already hold a demonstration.")] = False,
 ) -> None:
     """Record scripted-expert demonstrations (keyframes, states, views) into OUT."""
-    from nesycr.env.demonstration import record_demonstration, save
+    from nesycr.env.demonstration import demonstration_folder, is_saved, record_demonstration, save
 
     console = Console()
     try:
-        chosen = list(scenarios(load_configs(config, grid, grid_seed), episodes, parse_sides(side)))
+        configs = load_configs(config, grid, grid_seed, parse_cell(category))
+        chosen = list(scenarios(configs, episodes, parse_sides(side)))
     except NesycrError as error:
         console.print(f"[red]error:[/red] {error}")
         raise typer.Exit(2) from None
@@ -120,10 +124,10 @@ def collect_command(
     with Progress(*columns, console=console) as progress:
         bar = progress.add_task("collecting", total=len(chosen))
         for config_file, episode, which in chosen:
-            folder = demo_folder(out, config_file.name, episode.episode_id, which)
+            folder = demonstration_folder(out, config_file.name, episode.episode_id, which, seed)
             label = f"{config_file.name} ep{episode.episode_id} {which.value}"
             progress.update(bar, description=label)
-            if (folder / "manifest.json").is_file() and not overwrite:
+            if is_saved(folder) and not overwrite:
                 skipped += 1
                 progress.advance(bar)
                 continue

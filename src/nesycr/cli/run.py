@@ -11,11 +11,14 @@ from rich.console import Console
 from rich.syntax import Syntax
 from rich.table import Table
 
+from nesycr.cli.choices import check_method, check_reasoner, parse_cell
 from nesycr.errors import NesycrError
+from nesycr.vocabulary import Cell
 
 
 def _job(
     config: Path | None,
+    cell: Cell | None,
     episode: int | None,
     seed: int,
     method: str,
@@ -26,19 +29,18 @@ def _job(
 ) -> Any:
     from nesycr.bench.defaults import DEFAULT_CONFIG_NAME, DEFAULT_EPISODE
     from nesycr.bench.jobs import EpisodeJob
-    from nesycr.env.config import load_config_file
+    from nesycr.env.config import load_config_file, parse_config
 
     if config is None:
         if episode is not None:
             raise typer.BadParameter("--episode needs --config (the default scenario is a single episode)")
-        name, data = DEFAULT_CONFIG_NAME, DEFAULT_EPISODE
+        loaded = parse_config([DEFAULT_EPISODE], name=DEFAULT_CONFIG_NAME, source="the built-in scenario")
     else:
-        loaded = load_config_file(config)
-        chosen = loaded.episodes[0] if episode is None else loaded.episode(episode)
-        name, data = loaded.name, chosen.model_dump(mode="json", exclude_none=True)
-    return EpisodeJob(
-        config_name=name,
-        episode=data,
+        loaded = load_config_file(config, cell=cell)
+    chosen = loaded.episodes[0] if episode is None else loaded.episode(episode)
+    return EpisodeJob.of(
+        loaded,
+        chosen,
         seed=seed,
         method=method,
         reasoner=reasoner,
@@ -117,6 +119,9 @@ def show(console: Console, run: Any) -> None:
 
 def run_command(
     config: Annotated[Path | None, typer.Option(help="A config file (reference format); default: built-in.")] = None,
+    category: Annotated[
+        str | None, typer.Option(help="The grid cell of --config, e.g. comb_low (default: from its name or episodes).")
+    ] = None,
     episode: Annotated[int | None, typer.Option(help="episode_id within --config (default: its first).")] = None,
     seed: Annotated[int, typer.Option(help="Scene seed.")] = 0,
     method: Annotated[str, typer.Option(help="nesycr or no_adaptation.")] = "nesycr",
@@ -132,6 +137,9 @@ def run_command(
     from nesycr.bench.episode import execute_episode
 
     console = Console()
+    check_method(method)
+    check_reasoner(reasoner)
+    cell = parse_cell(category)
     options: dict[str, Any] = {}
     if model is not None:
         options["model"] = model
@@ -142,7 +150,7 @@ def run_command(
     if replay:
         options["cache_mode"] = "replay"
     try:
-        job = _job(config, episode, seed, method, reasoner, options, out, demo_dir)
+        job = _job(config, cell, episode, seed, method, reasoner, options, out, demo_dir)
         with console.status("running the episode (demonstration, adaptation, synthesis, execution)..."):
             run = execute_episode(job, render=True)
     except NesycrError as exc:

@@ -21,12 +21,12 @@ from nesycr.env.api_spec import MOVE_DIRECTIONS, primitives_for
 from nesycr.env.interfaces import ObjectKind
 from nesycr.env.motion import MotionTiming, Segment, execute, plan_path
 from nesycr.env.robot.kinematics import approach_direction, check_pointing, tool_rotation, tool_yaw
-from nesycr.env.world import FLOOR_TOP, World
+from nesycr.env.rules import FLOOR_TOP, STACK_TOLERANCE
+from nesycr.env.world import World
 from nesycr.errors import EmbodimentError, InvalidArgumentError, MotionError, NoFreeSpaceError
 
 FLOOR_AABB = np.array([[0.11, -0.60, -0.01], [0.73, 0.61, 0.50]])
 """The usable table area: objects outside it in x or y are refused."""
-STACK_TOLERANCE = 0.004
 OVERLAP_TOLERANCE = 0.005
 FLOOR_PAD = 0.02
 CLOSE_TIME = 0.3
@@ -100,10 +100,9 @@ class PrimitiveAPI:
     def embodiment(self) -> Embodiment:
         return self.world.embodiment
 
-    def functions(self, embodiment: Embodiment | None = None) -> dict[str, Callable[..., Any]]:
-        """Exactly the primitives a policy for `embodiment` (default: this robot's) may call, by name."""
-        target = self.embodiment if embodiment is None else Embodiment.parse(embodiment)
-        return {p.name: getattr(self, p.name) for p in primitives_for(target)}
+    def functions(self) -> dict[str, Callable[..., Any]]:
+        """Exactly the primitives a policy for this robot may call, by name."""
+        return {p.name: getattr(self, p.name) for p in primitives_for(self.embodiment)}
 
     # --- perception ------------------------------------------------------------------------
 

@@ -1,8 +1,10 @@
 """Episode configurations in the reference's JSON format, validated at the edge.
 
-A config file `{axis}_{density}.json` is a list of episodes; each names its source and
-target subtasks and, optionally, `ee_type`: the SOURCE robot's end effector. The target
-robot has the other one; without `ee_type` both sides use the gripper.
+A config file is a list of episodes; each names its source and target subtasks and,
+optionally, `ee_type`: the SOURCE robot's end effector. The target robot has the other one;
+without `ee_type` both sides use the gripper. The file's grid cell (axis and density) is
+given by the caller, or read from a name `<axis>_<density>.json`, or else inferred from
+what its episodes change between source and target.
 """
 
 from __future__ import annotations
@@ -11,19 +13,12 @@ import json
 from dataclasses import dataclass
 from enum import StrEnum
 from pathlib import Path
-from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from nesycr.embodiment import Embodiment
 from nesycr.errors import ConfigError
-
-TaskName = Literal["pick_place", "sweep", "put_in_hinge", "put_in_prismatic"]
-TASK_NAMES: tuple[TaskName, ...] = ("pick_place", "sweep", "put_in_hinge", "put_in_prismatic")
-AXES: tuple[str, ...] = ("obst", "affo", "grip", "vacu", "comb")
-DENSITIES: tuple[str, ...] = ("low", "medium", "high")
-SUBTASKS_PER_DENSITY = {"low": 2, "medium": 3, "high": 4}
-MULTI_LEVEL_PER_DENSITY = {"low": 0, "medium": 1, "high": 2}
+from nesycr.vocabulary import COMBINATION, SUBTASKS_PER_DENSITY, Cell, TaskName
 
 
 class SubtaskConfig(BaseModel):
@@ -73,8 +68,8 @@ class EpisodeConfig(BaseModel):
         """One side of the episode as a buildable scenario.
 
         The embodiment atom is on, by default, when the episode swaps end effectors (the
-        reference appends it to the source states then, and sets it in the target for
-        comb); pass `embodiment_atom` to decide otherwise.
+        reference appends it to the source states then); pass `embodiment_atom` to decide
+        otherwise, or use `scenario` for the benchmark's rule.
         """
         src = side is Side.SOURCE
         return ScenarioSide(
@@ -85,6 +80,11 @@ class EpisodeConfig(BaseModel):
             embodiment=self.source_embodiment if src else self.target_embodiment,
             embodiment_atom=self.embodiment_changes if embodiment_atom is None else embodiment_atom,
         )
+
+    def scenario(self, side: Side, seed: int, cell: Cell) -> ScenarioSide:
+        """`side` with the reference's rule for the embodiment atom: a combination target always shows it."""
+        atom = self.embodiment_changes or (side is Side.TARGET and cell.axis == COMBINATION)
+        return self.side(side, seed, embodiment_atom=atom)
 
 
 class Side(StrEnum):
@@ -107,8 +107,7 @@ class ScenarioSide:
 @dataclass(frozen=True)
 class ConfigFile:
     name: str
-    axis: str
-    density: str
+    cell: Cell
     episodes: tuple[EpisodeConfig, ...]
 
     def episode(self, episode_id: int) -> EpisodeConfig:
@@ -119,29 +118,54 @@ class ConfigFile:
         raise ConfigError(f"{self.name}: no episode_id {episode_id}; the file has {ids}")
 
     def scenario(self, episode_id: int, side: Side, seed: int = 0) -> ScenarioSide:
-        """As `EpisodeConfig.side`, plus the reference's rule: comb targets always show the ee atom."""
-        ep = self.episode(episode_id)
-        atom = ep.embodiment_changes or (side is Side.TARGET and self.axis == "comb")
-        return ep.side(side, seed, embodiment_atom=atom)
+        return self.episode(episode_id).scenario(side, seed, self.cell)
 
 
-def split_name(stem: str) -> tuple[str, str]:
-    """`obst_low` -> ("obst", "low"); a name outside the grid is an error naming the choices."""
-    axis, _, density = stem.partition("_")
-    if axis not in AXES or density not in DENSITIES:
+def _episode_axis(episode: EpisodeConfig) -> str | None:
+    """The axis one episode's changes point to; None when it changes nothing."""
+    pairs = list(zip(episode.source_subtasks, episode.target_subtasks, strict=False))
+    added = any(t.obst_level > s.obst_level for s, t in pairs)
+    removed = any(t.obst_level < s.obst_level for s, t in pairs)
+    if episode.ee_type is not None:
+        if added or removed:
+            return COMBINATION
+        return "grip" if episode.ee_type is Embodiment.GRIPPER else "vacu"
+    if added and removed:
+        return COMBINATION
+    return "obst" if added else "affo" if removed else None
+
+
+def infer_cell(episodes: tuple[EpisodeConfig, ...], *, source: str) -> Cell:
+    """The grid cell a file's episodes belong to: density from the subtask count, axis from what changes.
+
+    Episodes that point to different axes make a combination file, as the reference's
+    comb files mix obstacle changes and end-effector swaps.
+    """
+    by_count = {count: density for density, count in SUBTASKS_PER_DENSITY.items()}
+    counts = {len(ep.target_subtasks) for ep in episodes}
+    axes = {axis for axis in map(_episode_axis, episodes) if axis is not None}
+    hint = "name the file <axis>_<density>.json or pass its category (e.g. --category obst_low)"
+    if len(counts) != 1 or next(iter(counts)) not in by_count:
         raise ConfigError(
-            f"config name {stem!r} is not '<axis>_<density>' with axis in {AXES} and density in {DENSITIES}"
+            f"{source}: cannot tell the density: episodes have {sorted(counts)} target subtasks "
+            f"(low/medium/high have 2/3/4); {hint}"
         )
-    return axis, density
+    if not axes:
+        raise ConfigError(f"{source}: cannot tell the axis: no episode changes anything from source to target; {hint}")
+    axis = next(iter(axes)) if len(axes) == 1 else COMBINATION
+    return Cell(axis, by_count[next(iter(counts))])
 
 
 def _location(loc: tuple[int | str, ...]) -> str:
     return ".".join(str(p) for p in loc) or "<root>"
 
 
-def parse_config(data: object, *, name: str, source: str) -> ConfigFile:
-    """Validate decoded JSON; every error names the file, the episode (index and id) and the field."""
-    axis, density = split_name(name)
+def parse_config(data: object, *, name: str, source: str, cell: Cell | None = None) -> ConfigFile:
+    """Validate decoded JSON; every error names the file, the episode (index and id) and the field.
+
+    The grid cell is `cell` if given, else read from `name` if it has the form
+    `<axis>_<density>`, else inferred from the episodes.
+    """
     if not isinstance(data, list):
         raise ConfigError(f"{source}: a config file is a JSON list of episodes, got {type(data).__name__}")
     episodes: list[EpisodeConfig] = []
@@ -163,10 +187,17 @@ def parse_config(data: object, *, name: str, source: str) -> ConfigFile:
             )
         seen[ep.episode_id] = index
         episodes.append(ep)
-    return ConfigFile(name=name, axis=axis, density=density, episodes=tuple(episodes))
+    if not episodes:
+        raise ConfigError(f"{source}: the file holds no episodes; a config file is a non-empty JSON list")
+    if cell is None:
+        try:
+            cell = Cell.parse(name)
+        except ConfigError:
+            cell = infer_cell(tuple(episodes), source=source)
+    return ConfigFile(name=name, cell=cell, episodes=tuple(episodes))
 
 
-def load_config_file(path: str | Path) -> ConfigFile:
+def load_config_file(path: str | Path, *, cell: Cell | None = None) -> ConfigFile:
     p = Path(path)
     try:
         text = p.read_text(encoding="utf-8")
@@ -178,7 +209,7 @@ def load_config_file(path: str | Path) -> ConfigFile:
         raise ConfigError(
             f"{p}: not valid JSON at line {err.lineno}, column {err.colno}: {err.msg}"
         ) from None
-    return parse_config(data, name=p.stem, source=str(p))
+    return parse_config(data, name=p.stem, source=str(p), cell=cell)
 
 
 def load_config_dir(folder: str | Path) -> tuple[ConfigFile, ...]:

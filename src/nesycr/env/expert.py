@@ -13,7 +13,6 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from nesycr.embodiment import Embodiment
 from nesycr.env.experts.hand import Hand, Primitives
 from nesycr.env.experts.hinge import solve_hinge
 from nesycr.env.experts.pick_place import solve_pick_place
@@ -27,11 +26,9 @@ from nesycr.env.tasks.sweep import SweepTask
 from nesycr.errors import EnvError
 
 
-def run_expert(
-    api: Primitives, tasks: Sequence[Task], embodiment: Embodiment, rng: np.random.Generator
-) -> None:
+def run_expert(api: Primitives, tasks: Sequence[Task], rng: np.random.Generator) -> None:
     """Solve the subtasks in config order; `rng` draws the only random choices (drop jitter)."""
-    hand = Hand(api, embodiment)
+    hand = Hand(api)
     for task in tasks:
         solve_task(hand, task, rng)
 

@@ -22,6 +22,13 @@ import numpy as np
 from nesycr.env.geometry import inside
 from nesycr.env.interfaces import ObjectKind, WorldView
 
+FLOOR_TOP = 0.5
+"""Height of the table top (the `floor` box), on which every subtask is grounded."""
+CHECK_INTERVAL = 30
+"""Simulation steps between two success checks, during any stepping, as in the reference."""
+STACK_TOLERANCE = 0.004
+"""A cube rests on another when their footprints overlap by more than this and its bottom is above the other's."""
+
 CLOSED_FRACTION = 0.2
 OPEN_FRACTION = 0.7
 REST_SPEED = 0.02

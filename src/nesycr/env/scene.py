@@ -22,7 +22,8 @@ from nesycr.env.geometry import quat_of
 from nesycr.env.interfaces import ObjectKind, SceneObject
 from nesycr.env.objects import Placed, add_to_spec
 from nesycr.env.robot.panda import add_panda, add_welds
-from nesycr.env.tasks.base import FLOOR_TOP, Task
+from nesycr.env.rules import FLOOR_TOP
+from nesycr.env.tasks.base import Task
 from nesycr.env.tasks.composite import build_tasks, composite_instruction
 from nesycr.errors import EnvError
 
@@ -57,7 +58,6 @@ class Scene:
     camera_names: tuple[str, ...]
     seed: int
     episode_id: int = 0
-    embodiment_atom: bool = False
     initial_joints: Mapping[str, float] = field(default_factory=lambda: MappingProxyType({}))
     """Initial lid and drawer values (also each joint's qpos0, so a MuJoCo reset restores them)."""
     placed: tuple[Placed, ...] = ()
@@ -141,7 +141,6 @@ def build_scene(
     embodiment: Embodiment | str,
     *,
     seed: int = 0,
-    embodiment_atom: bool = False,
     with_robot: bool = True,
 ) -> Scene:
     """The scene of one episode side. `with_robot=False` leaves the robot out (layout checks)."""
@@ -166,7 +165,6 @@ def build_scene(
         camera_names=tuple(c.name for c in CAMERAS),
         seed=seed,
         episode_id=episode_id,
-        embodiment_atom=embodiment_atom,
         initial_joints=MappingProxyType(_joint_values(placed)),
         placed=tuple(placed),
     )
@@ -179,6 +177,5 @@ def build_scenario(scenario: ScenarioSide, *, with_robot: bool = True) -> Scene:
         scenario.episode_id,
         scenario.embodiment,
         seed=scenario.seed,
-        embodiment_atom=scenario.embodiment_atom,
         with_robot=with_robot,
     )

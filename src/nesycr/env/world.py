@@ -20,16 +20,14 @@ from nesycr.embodiment import Embodiment
 from nesycr.env.interfaces import ObjectKind, SceneObject
 from nesycr.env.robot.kinematics import HOME, PandaChain
 from nesycr.env.robot.panda import FINGER_RANGE, RobotHandles, robot_handles, weld_name
+from nesycr.env.rules import CHECK_INTERVAL
 from nesycr.errors import EnvError, MotionError, UnknownObjectError
 
-CHECK_INTERVAL = 30
-"""Success checks run every 30 simulation steps, as in the reference."""
 SETTLE_STEPS = 100
 HANDLE_LEASH = 0.1
 """A grasped handle is let go when the tool point is farther than this from its box centre (m)."""
 HINGE_TORQUE = 1.0
 DRAWER_FORCE = 8.0
-FLOOR_TOP = 0.5
 FURNITURE_CONTYPE = 4
 """Fixed and articulated objects (boxes, trays, board, lid, drawers, handles) get this contact bit:
 free objects and the table still touch them, the robot does not. Lids and drawers move through

@@ -11,9 +11,6 @@ from nesycr.reasoning.registry import make_reasoner
 from nesycr.symbolic.atoms import State
 from nesycr.symbolic.predicates import DEFAULT_PREDICATES, PredicateSet
 
-DEFAULT_BUDGET = 10
-"""Table 5's budget for single-axis low/medium episodes; the bench passes the episode's own."""
-
 
 class NeSyCR:
     """The method of the paper; `reasoner` defaults to the offline reasoner."""
@@ -25,12 +22,10 @@ class NeSyCR:
         reasoner: Reasoner | None = None,
         predicates: PredicateSet = DEFAULT_PREDICATES,
         max_tries: int = 3,
-        budget: int = DEFAULT_BUDGET,
     ) -> None:
         self.reasoner: Reasoner = reasoner if reasoner is not None else make_reasoner("offline")
         self.predicates = predicates
         self.max_tries = max_tries
-        self.budget = budget
 
     def world_model(self, problem: TransferProblem) -> SymbolicWorldModel:
         return build_world_model(
@@ -63,7 +58,7 @@ class NeSyCR:
             problem.target_objects,
             problem.embodiment,
             self.reasoner,
-            self.budget if problem.budget is None else problem.budget,
+            problem.budget,
             images=problem.target_images,
         )
 

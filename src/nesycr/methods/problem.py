@@ -28,8 +28,8 @@ class TransferProblem:
     target_objects: tuple[str, ...]
     embodiment: Embodiment
     """The target's end effector."""
-    budget: int | None = None
-    """Exploration budget; None leaves it to the method's default."""
+    budget: int
+    """Exploration budget: the episode's own (Table 5, `nesycr.vocabulary.Cell.exploration_budget`)."""
     demo_images: Sequence[Sequence[Image]] = ()
     """Per demonstration keyframe, its views."""
     target_images: tuple[Image, ...] = ()

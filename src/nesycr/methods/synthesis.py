@@ -27,10 +27,15 @@ _FENCE = re.compile(r"^[ \t]*```[ \t]*([A-Za-z0-9_+.-]*)[^\n]*\n(.*?)^[ \t]*```[
 
 
 class SpecificationLike(Protocol):
-    """What synthesis reads from a task specification: any object with these three fields."""
+    """What synthesis reads from a task specification: any object with these four fields."""
 
     @property
     def instruction(self) -> str: ...
+
+    @property
+    def embodiment(self) -> Embodiment:
+        """The target's end effector: the program is written for its API."""
+        ...
 
     @property
     def objects(self) -> Sequence[str]: ...
@@ -53,21 +58,14 @@ class Program:
     """The reasoner's whole answer, before the code block was taken out of it."""
 
 
-def code_request(
-    spec: SpecificationLike,
-    embodiment: Embodiment | str,
-    *,
-    api_reference: str | None = None,
-    feedback: str = "",
-) -> CodeRequest:
-    """The request a reasoner answers with code; the API text defaults to the benchmark's for `embodiment`."""
-    target = Embodiment.parse(embodiment)
+def code_request(spec: SpecificationLike, *, api_reference: str | None = None, feedback: str = "") -> CodeRequest:
+    """The request a reasoner answers with code; the API text defaults to the benchmark's for the target."""
     if api_reference is None:
-        api_reference = describe_api(target)
+        api_reference = describe_api(spec.embodiment)
     return CodeRequest(
         instruction=spec.instruction,
         objects=tuple(spec.objects),
-        embodiment=target,
+        embodiment=spec.embodiment,
         procedure=tuple(spec.procedure),
         api_reference=api_reference,
         feedback=feedback,
@@ -77,16 +75,15 @@ def code_request(
 def synthesise(
     spec: SpecificationLike,
     reasoner: Reasoner,
-    embodiment: Embodiment | str,
     *,
     api_reference: str | None = None,
     feedback: str = "",
 ) -> Program:
-    """Ask `reasoner` for the program that carries out `spec` on `embodiment`.
+    """Ask `reasoner` for the program that carries out `spec` on the target's end effector.
 
     `feedback` says why a previous program was refused, for a second try.
     """
-    request = code_request(spec, embodiment, api_reference=api_reference, feedback=feedback)
+    request = code_request(spec, api_reference=api_reference, feedback=feedback)
     answer = reasoner.write_code(request)
     if not isinstance(answer, str):
         raise ReasonerError(

@@ -163,6 +163,8 @@ class Reasoner(Protocol):
     """
 
     name: str
+    reads_images: bool
+    """Whether the reasoner looks at the views; the caller renders them only for one that does."""
 
     def label_transition(self, request: TransitionRequest) -> Operator: ...
 

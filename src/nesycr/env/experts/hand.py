@@ -30,6 +30,9 @@ DROP_CLEARANCE = 0.01
 class Primitives(Protocol):
     """The part of the primitive API the expert calls (names and signatures of paper Tables 3-4)."""
 
+    @property
+    def embodiment(self) -> Embodiment: ...
+
     def get_obj_names(self) -> list[str]: ...
     def get_obj_pos(self, obj_name: str) -> list[float]: ...
     def get_obj_bbox(self, obj_name: str) -> list[list[float]]: ...
@@ -62,9 +65,9 @@ class Hand:
     is still at its home pose, above everything on the table.
     """
 
-    def __init__(self, api: Primitives, embodiment: Embodiment) -> None:
+    def __init__(self, api: Primitives) -> None:
         self.api = api
-        self.embodiment = embodiment
+        self.embodiment = api.embodiment
         self.tool_z: float | None = None
 
     @property

@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 from nesycr.env.experts.hand import Hand
+from nesycr.env.rules import STACK_TOLERANCE
 from nesycr.env.tasks.pick_place import PickPlaceTask
 
 PLACE_ABOVE = 0.03
 """Release height above the box rim, in addition to the cube's own height."""
-STACK_TOLERANCE = 0.004
-"""A cube rests on another when their footprints overlap and its bottom is above the other's."""
 
 
 def slot_offsets(box_size: list[float]) -> tuple[tuple[float, float], ...]:

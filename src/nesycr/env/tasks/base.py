@@ -20,11 +20,6 @@ from nesycr.env.objects import Placed, root_aabb
 from nesycr.env.rules import GROUND_CLEARANCE, joint_closed, placed_in
 from nesycr.errors import EnvError
 
-FLOOR_TOP = 0.5
-"""Height of the table top (the `floor` box), on which every subtask is grounded."""
-CHECK_INTERVAL = 30
-"""Simulation steps between two success checks, during any stepping."""
-
 Offset = tuple[float, float]
 
 

@@ -8,7 +8,8 @@ from dataclasses import dataclass
 
 from nesycr.env.config import SubtaskConfig
 from nesycr.env.objects import HINGE_CLOSED, HINGE_OPEN, Placed, assembly_aabb, fruit, hinge_box
-from nesycr.env.tasks.base import FLOOR_TOP, Offset, Task, check_counts, ground, reflect
+from nesycr.env.rules import FLOOR_TOP
+from nesycr.env.tasks.base import Offset, Task, check_counts, ground, reflect
 
 FRUIT_COUNTS = (1, 2, 3)
 FRUIT_POOL = ("apple", "orange", "lemon")

@@ -9,7 +9,8 @@ from dataclasses import dataclass
 
 from nesycr.env.config import SubtaskConfig
 from nesycr.env.objects import COLOURS, Placed, cube, toy_box
-from nesycr.env.tasks.base import FLOOR_TOP, Offset, Task, check_counts, ground, top_of
+from nesycr.env.rules import FLOOR_TOP
+from nesycr.env.tasks.base import Offset, Task, check_counts, ground, top_of
 
 CUBE_COUNTS = (3, 4, 5)
 STACK_HEIGHTS = (0, 2, 3)

@@ -8,7 +8,8 @@ from dataclasses import dataclass
 
 from nesycr.env.config import SubtaskConfig
 from nesycr.env.objects import COLOURS, Placed, cabinet, cylinder
-from nesycr.env.tasks.base import FLOOR_TOP, Offset, Task, check_counts, ground, reflect
+from nesycr.env.rules import FLOOR_TOP
+from nesycr.env.tasks.base import Offset, Task, check_counts, ground, reflect
 
 CYLINDER_COUNTS = (1, 2, 3)
 DRAWER_JOINTS = {"bottom": "bottom_drawer/joint", "top": "top_drawer/joint"}

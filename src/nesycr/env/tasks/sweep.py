@@ -7,7 +7,8 @@ from dataclasses import dataclass
 
 from nesycr.env.config import SubtaskConfig
 from nesycr.env.objects import Placed, board, chess_box, chess_piece
-from nesycr.env.tasks.base import FLOOR_TOP, Offset, Task, check_counts, ground, top_of
+from nesycr.env.rules import FLOOR_TOP
+from nesycr.env.tasks.base import Offset, Task, check_counts, ground, top_of
 
 PIECE_COUNTS = (1, 2, 3)
 FIGURES = ("rook", "knight", "bishop")

@@ -72,6 +72,7 @@ class LLMReasoner:
     """NeSyCR's neural side behind any OpenAI-compatible chat endpoint."""
 
     name = "llm"
+    reads_images = True
 
     def __init__(self, settings: LLMSettings, *, endpoint: Endpoint | None = None) -> None:
         self.settings = settings

@@ -52,6 +52,7 @@ class OfflineReasoner:
     """Rule-based labelling, role-typed lifting and bounded repair search (see the package docs)."""
 
     name = "offline"
+    reads_images = False
 
     def __init__(self, max_depth: int = 4, effort: int = DEFAULT_EFFORT) -> None:
         if max_depth < 1:

@@ -1,0 +1,44 @@
+"""Checks of the commands' options that run before any work starts.
+
+A name that names nothing (a method, a reasoner, a grid cell) is refused at once with the
+valid ones, so no run starts only to record every episode as the same failure.
+"""
+
+from __future__ import annotations
+
+import math
+
+import typer
+
+from nesycr.errors import ConfigError
+from nesycr.methods.registry import method_names
+from nesycr.reasoning.registry import REASONERS
+from nesycr.vocabulary import Cell
+
+
+def check_method(name: str) -> str:
+    if name not in method_names():
+        raise typer.BadParameter(f"unknown method {name!r}; choose one of: {', '.join(method_names())}")
+    return name
+
+
+def check_reasoner(name: str) -> str:
+    if name not in REASONERS:
+        raise typer.BadParameter(f"unknown reasoner {name!r}; choose one of: {', '.join(REASONERS)}")
+    return name
+
+
+def parse_cell(text: str | None) -> Cell | None:
+    """`--category obst_low`: the grid cell of a config file whose name does not give it."""
+    if text is None:
+        return None
+    try:
+        return Cell.parse(text)
+    except ConfigError as error:
+        raise typer.BadParameter(f"--category {error}") from None
+
+
+def check_seconds(value: float, option: str) -> float:
+    if not math.isfinite(value) or value <= 0:
+        raise typer.BadParameter(f"{option} must be a positive number of seconds, got {value}")
+    return value

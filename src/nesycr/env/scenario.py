@@ -1,0 +1,77 @@
+"""One side of an episode, set up and running: scene, world, success checks and primitive API.
+
+Recording a demonstration and running a program in the bench start from the same setup,
+so it lives here once; so does the end of a run, when the scene comes to rest under the
+checks and every subtask's outcome is read.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from nesycr.env.api import PrimitiveAPI
+from nesycr.env.config import ScenarioSide
+from nesycr.env.observer import observe
+from nesycr.env.render import Renderer, world_centres
+from nesycr.env.scene import Scene, build_scenario
+from nesycr.env.tasks.base import Outcome
+from nesycr.env.tasks.composite import CompositeTracker
+from nesycr.env.world import World
+from nesycr.symbolic.atoms import State
+
+FINAL_STEPS = 100
+FINAL_ROUNDS = 5
+"""After the last call the checks run in rounds of FINAL_STEPS (facts §3.5) until every subtask
+has resolved, FINAL_ROUNDS at most. The reference stops after two rounds but has no speed check
+for sweep and prismatic; here every goal object must be at rest, and a piece that toppled into
+its tray can take a second to stop rolling."""
+
+
+@dataclass
+class LiveScenario:
+    """A built side: the world runs, the tracker checks the subtasks, the API drives the robot."""
+
+    side: ScenarioSide
+    scene: Scene
+    world: World
+    tracker: CompositeTracker
+    api: PrimitiveAPI
+
+    def observe(self) -> State:
+        """The observer's symbolic state now, with the embodiment atom where the side shows it."""
+        return observe(self.world, embodiment_atom=self.side.embodiment_atom)
+
+    def judge(self) -> tuple[tuple[str, Outcome], ...]:
+        """Let the scene come to rest under the checks, then read (and latch) every subtask's result."""
+        for _ in range(FINAL_ROUNDS):
+            self.world.step(FINAL_STEPS)
+            if self.tracker.done:
+                break
+        return self.tracker.finalize()
+
+    def render(self) -> dict[str, bytes]:
+        """`{view: PNG, view_tagged: PNG}` of the world as it is now."""
+        with Renderer(self.world.model) as renderer:
+            return renderer.pngs(self.world.data, world_centres(self.world))
+
+
+def open_scenario(side: ScenarioSide) -> LiveScenario:
+    """Build `side`, settle it, and attach the success checks and the primitive API."""
+    scene = build_scenario(side)
+    world = World(scene)
+    tracker = CompositeTracker(scene.tasks)
+    world.add_check_hook(tracker.update)
+    return LiveScenario(side=side, scene=scene, world=world, tracker=tracker, api=PrimitiveAPI(world))
+
+
+def render_initial_views(side: ScenarioSide, folder: Path, *, prefix: str = "") -> list[Path]:
+    """Render the settled initial scene of `side`: `<prefix>_<view>.png` and `..._<view>_tagged.png`."""
+    folder.mkdir(parents=True, exist_ok=True)
+    stem = f"{prefix}_" if prefix else ""
+    written: list[Path] = []
+    for key, png in open_scenario(side).render().items():
+        path = folder / f"{stem}{key}.png"
+        path.write_bytes(png)
+        written.append(path)
+    return written

@@ -1,0 +1,1 @@
+"""Tests of the layer rules between nesycr's packages."""
