@@ -29,19 +29,24 @@ MODULES_ALSO: dict[str, frozenset[str]] = {
 }
 
 
-def imports_of(path: Path) -> set[str]:
+def modules_imported(path: Path) -> set[str]:
+    """Every module a file imports; `from nesycr import x` counts as `nesycr.x`."""
     tree = ast.parse(path.read_text())
     names: set[str] = set()
     for node in ast.walk(tree):
         if isinstance(node, ast.Import):
             names.update(alias.name for alias in node.names)
-        elif isinstance(node, ast.ImportFrom) and node.module == "nesycr":
-            names.update(f"nesycr.{alias.name}" for alias in node.names)
-        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
-            names.add(node.module)
         elif isinstance(node, ast.ImportFrom) and node.level > 0:
             names.add("<relative import>")
-    return {n for n in names if n.startswith("nesycr.") or n in ("nesycr", "<relative import>")}
+        elif isinstance(node, ast.ImportFrom) and node.module == "nesycr":
+            names.update(f"nesycr.{alias.name}" for alias in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.module:
+            names.add(node.module)
+    return names
+
+
+def imports_of(path: Path) -> set[str]:
+    return {n for n in modules_imported(path) if n.startswith("nesycr.") or n in ("nesycr", "<relative import>")}
 
 
 def breaches(layer: str) -> list[str]:
@@ -77,6 +82,26 @@ def test_every_package_is_a_layer_or_a_shared_module() -> None:
 def test_the_check_catches_an_upward_import(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     fake = tmp_path / "nesycr"
     (fake / "reasoning").mkdir(parents=True)
-    (fake / "reasoning" / "peek.py").write_text("from nesycr.env.world import World\n")
+    (fake / "reasoning" / "peek.py").write_text("from nesycr.env.mujoco.world import World\n")
     monkeypatch.setattr(f"{__name__}.SRC", fake)
-    assert breaches("reasoning") == ["reasoning/peek.py imports nesycr.env.world"]
+    assert breaches("reasoning") == ["reasoning/peek.py imports nesycr.env.mujoco.world"]
+
+
+BACKEND = SRC / "env" / "mujoco"
+BACKEND_CHOOSER = SRC / "env" / "scenario.py"
+
+
+def simulator_imports(path: Path) -> set[str]:
+    names = modules_imported(path)
+    return {n for n in names if n.split(".")[0] == "mujoco" or n.startswith("nesycr.env.mujoco")}
+
+
+def test_the_benchmark_side_of_env_never_sees_the_simulator() -> None:
+    """Configs, tasks, rules, observer, API, expert and demonstrations are simulator-free;
+    `env/scenario.py` alone picks the backend."""
+    bad = [
+        f"{path.relative_to(SRC)} imports {sorted(simulator_imports(path))}"
+        for path in sorted((SRC / "env").rglob("*.py"))
+        if BACKEND not in path.parents and path != BACKEND_CHOOSER and simulator_imports(path)
+    ]
+    assert not bad, "\n".join(bad)

@@ -8,10 +8,10 @@ from pathlib import Path
 import pytest
 
 from nesycr.bench.grid import generate_grid, scenario_grid, write_grid
-from nesycr.embodiment import Embodiment
 from nesycr.env.config import ConfigFile, load_config_dir
 from nesycr.env.tasks import build_tasks
 from nesycr.errors import BenchError
+from tests.bench.grid_checks import assert_file_structure
 
 
 def by_name(files: tuple[ConfigFile, ...]) -> dict[str, ConfigFile]:
@@ -32,26 +32,11 @@ def test_counts_match_table_2() -> None:
 
 def test_structure_per_axis() -> None:
     for f in generate_grid(3):
-        n, multi = {"low": (2, 0), "medium": (3, 1), "high": (4, 2)}[f.cell.density]
-        swaps = 0
+        assert_file_structure(f, comb_one_sided=True)
         for ep in f.episodes:
-            src, tgt = ep.source_subtasks, ep.target_subtasks
-            assert len(src) == n and all(s.multi_level == multi for s in src + tgt)
-            assert [(s.task, s.variant) for s in src] == [(t.task, t.variant) for t in tgt]
-            pairs = [(s.obst_level, t.obst_level) for s, t in zip(src, tgt, strict=True)]
-            if f.cell.axis == "obst":
-                assert all(s == 0 for s, _ in pairs) and any(t > 0 for _, t in pairs)
-            elif f.cell.axis == "affo":
-                assert all(t == 0 for _, t in pairs) and any(s > 0 for s, _ in pairs)
-            elif f.cell.axis in ("grip", "vacu"):
-                assert pairs == [(0, 0)] * n
-                assert ep.ee_type is (Embodiment.GRIPPER if f.cell.axis == "grip" else Embodiment.SUCTION)
-            else:
-                assert all(s == 0 or t == 0 for s, t in pairs)
-                assert ep.ee_type is not None or any(s != t for s, t in pairs)
-            swaps += ep.ee_type is not None
-            build_tasks(src, ep.episode_id)
+            build_tasks(ep.source_subtasks, ep.episode_id)
         if f.cell.axis == "comb":
+            swaps = sum(ep.ee_type is not None for ep in f.episodes)
             assert swaps == {"low": 7, "medium": 8, "high": 11}[f.cell.density]
 
 

@@ -1,6 +1,6 @@
 """A tiny scene for the robot, world and API tests: table, cubes, a hinged lid and a drawer.
 
-Built with the same `SceneObject` contract as `nesycr.env.scene`, so the tests of the robot
+Built with the same `SceneObject` contract as `nesycr.env.mujoco.scene`, so the tests of the robot
 do not depend on the benchmark's task layouts.
 """
 
@@ -12,7 +12,7 @@ import mujoco
 
 from nesycr.embodiment import Embodiment
 from nesycr.env.interfaces import ObjectKind, SceneObject
-from nesycr.env.robot.panda import add_panda, add_welds
+from nesycr.env.mujoco.panda import add_panda, add_welds
 
 CUBE_HALF = 0.015
 LID_PIVOT = (0.5, 0.25, 0.54)

@@ -10,9 +10,9 @@ import mujoco
 import numpy as np
 
 from nesycr.embodiment import Embodiment
-from nesycr.env.geometry import geoms_world_aabb
 from nesycr.env.interfaces import SceneObject
-from nesycr.env.scene import Scene
+from nesycr.env.mujoco.bodies import geom_box
+from nesycr.env.mujoco.scene import Scene
 
 
 class SceneView:
@@ -44,7 +44,7 @@ class SceneView:
         return self._objects[name]
 
     def aabb(self, name: str) -> np.ndarray:
-        return geoms_world_aabb(self.model, self.data, self._geoms[name])
+        return geom_box(self.model, self.data, np.asarray(self._geoms[name]))
 
     def linear_speed(self, name: str) -> float:
         vel = np.empty(6)

@@ -8,7 +8,7 @@ import pytest
 
 from nesycr.embodiment import Embodiment
 from nesycr.env.api import ActionCall, PrimitiveAPI
-from nesycr.env.world import World
+from nesycr.env.mujoco.world import World
 from tests.env.robot_test_scene import CUBE_HALF, LID_LENGTH, LID_PIVOT, build_tiny_scene
 
 

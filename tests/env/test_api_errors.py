@@ -7,7 +7,7 @@ import pytest
 from nesycr.embodiment import Embodiment
 from nesycr.env.api import PrimitiveAPI
 from nesycr.env.api_spec import PRIMITIVES, primitives_for
-from nesycr.env.world import World
+from nesycr.env.mujoco.world import World
 from nesycr.errors import (
     EmbodimentError,
     InvalidArgumentError,

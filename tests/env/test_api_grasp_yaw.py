@@ -11,9 +11,9 @@ import pytest
 from nesycr.embodiment import Embodiment
 from nesycr.env.api import PrimitiveAPI
 from nesycr.env.config import Side, load_config_file
+from nesycr.env.mujoco.scene import build_scenario
+from nesycr.env.mujoco.world import World
 from nesycr.env.robot.kinematics import tool_yaw
-from nesycr.env.scene import build_scenario
-from nesycr.env.world import World
 from tests.env.robot_test_scene import build_tiny_scene
 
 CONFIGS = Path(__file__).resolve().parents[2] / ".." / "shared" / "benchmark" / "official-configs"

@@ -10,7 +10,7 @@ import pytest
 from nesycr.embodiment import Embodiment
 from nesycr.env.api import PrimitiveAPI
 from nesycr.env.api_spec import PRIMITIVE_NAMES, PRIMITIVES, api_reference, primitive, primitives_for
-from nesycr.env.world import World
+from nesycr.env.mujoco.world import World
 from tests.env.robot_test_scene import build_tiny_scene
 
 
@@ -60,4 +60,4 @@ def test_api_spec_does_not_import_mujoco() -> None:
     import nesycr.env.api_spec as module
 
     source = inspect.getsource(module)
-    assert "import mujoco" not in source and "nesycr.env.world" not in source
+    assert "import mujoco" not in source and "nesycr.env.mujoco.world" not in source

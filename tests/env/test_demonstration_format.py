@@ -20,7 +20,7 @@ from nesycr.env.demonstration import (
     load,
     save,
 )
-from nesycr.env.render import encode_png
+from nesycr.env.mujoco.render import encode_png
 from nesycr.errors import DemonstrationError
 from nesycr.symbolic.atoms import Atom
 

@@ -12,9 +12,9 @@ from PIL import Image
 from nesycr.embodiment import Embodiment
 from nesycr.env.config import ScenarioSide, Side, SubtaskConfig
 from nesycr.env.demonstration import RESET_ACTION, load, record_demonstration, save
-from nesycr.env.render import IMAGE_SIZE, VIEWS, Renderer
-from nesycr.env.scene import build_scenario
-from nesycr.env.world import World
+from nesycr.env.mujoco.render import IMAGE_SIZE, VIEWS, Renderer
+from nesycr.env.mujoco.scene import build_scenario
+from nesycr.env.mujoco.world import World
 from nesycr.errors import MotionError
 from nesycr.symbolic.atoms import Atom
 

@@ -15,7 +15,7 @@ import pytest
 
 from nesycr.embodiment import Embodiment
 from nesycr.env.api import PrimitiveAPI
-from nesycr.env.world import World
+from nesycr.env.mujoco.world import World
 from tests.env.robot_test_scene import build_tiny_scene
 
 MAX_LAG = 0.06

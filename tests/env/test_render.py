@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from nesycr.env.render import IMAGE_SIZE, VIEWS, Renderer, draw_tags, layout_tags, project_points
+from nesycr.env.mujoco.render import IMAGE_SIZE, VIEWS, Renderer, draw_tags, layout_tags, project_points
 from nesycr.errors import EnvError
 
 CAMERAS = {  # facts §5: position, look-at point, vertical field of view

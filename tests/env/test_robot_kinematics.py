@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from nesycr.embodiment import Embodiment
+from nesycr.env.mujoco.panda import add_panda
 from nesycr.env.robot.kinematics import (
     HOME,
     JOINT_LIMITS,
@@ -18,7 +19,6 @@ from nesycr.env.robot.kinematics import (
     tool_rotation,
     tool_yaw,
 )
-from nesycr.env.robot.panda import add_panda
 from nesycr.errors import InvalidArgumentError, MotionError
 
 

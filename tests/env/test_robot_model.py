@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from nesycr.embodiment import Embodiment
+from nesycr.env.mujoco.panda import KP, KV, add_panda, add_welds, robot_handles, weld_name
+from nesycr.env.mujoco.world import World
 from nesycr.env.robot.kinematics import FINGERTIP_DEPTH, HOME, JOINT_LIMITS
-from nesycr.env.robot.panda import KP, KV, add_panda, add_welds, robot_handles, weld_name
-from nesycr.env.world import World
 from tests.env.robot_test_scene import build_tiny_scene
 
 

@@ -7,8 +7,9 @@ import pytest
 
 from nesycr.embodiment import Embodiment
 from nesycr.env.api import PrimitiveAPI
+from nesycr.env.geometry import segment_hits_box
+from nesycr.env.mujoco.world import World
 from nesycr.env.rules import CHECK_INTERVAL
-from nesycr.env.world import World, segment_hits_box
 from nesycr.errors import EnvError, MotionError, UnknownObjectError
 from tests.env.robot_test_scene import CUBE_HALF, build_tiny_scene
 

@@ -9,9 +9,9 @@ import pytest
 
 from nesycr.embodiment import Embodiment
 from nesycr.env.config import SubtaskConfig
+from nesycr.env.mujoco.scene import CAMERAS, build_scene, look_at_quat
 from nesycr.env.observer import observe
 from nesycr.env.rules import is_closed, is_open
-from nesycr.env.scene import CAMERAS, build_scene, look_at_quat
 from nesycr.env.tasks import PickPlaceTask, SweepTask
 from tests.env.scene_view import SceneView
 
@@ -159,7 +159,7 @@ def test_full_scene_with_robot_compiles(embodiment: Embodiment) -> None:
 
 
 def test_world_observes_the_initial_state_with_the_robot() -> None:
-    from nesycr.env.world import World
+    from nesycr.env.mujoco.world import World
 
     scene = scene_of(("pick_place", 1, 1, 0), ("put_in_hinge", 1, 1, 0), with_robot=True, embodiment=Embodiment.SUCTION)
     world = World(scene)
@@ -181,7 +181,7 @@ def test_scene_rng_is_seeded_by_episode_and_seed() -> None:
 
 def test_build_scenario_takes_the_side_robot() -> None:
     from nesycr.env.config import EpisodeConfig, Side
-    from nesycr.env.scene import build_scenario
+    from nesycr.env.mujoco.scene import build_scenario
 
     sub = {"task": "pick_place", "variant": 0, "obst_level": 0, "multi_level": 0}
     ep = EpisodeConfig.model_validate(

@@ -6,9 +6,9 @@ import numpy as np
 
 from nesycr.embodiment import Embodiment
 from nesycr.env.config import SubtaskConfig
+from nesycr.env.mujoco.scene import build_scene
 from nesycr.env.observer import observe
 from nesycr.env.rules import CHECK_INTERVAL
-from nesycr.env.scene import build_scene
 from nesycr.env.tasks import Outcome, SubtaskTracker, Task
 from tests.env.scene_view import SceneView
 

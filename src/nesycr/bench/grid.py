@@ -26,7 +26,15 @@ from pathlib import Path
 from nesycr.embodiment import Embodiment
 from nesycr.env.config import ConfigFile, EpisodeConfig, SubtaskConfig, dump_config
 from nesycr.errors import BenchError
-from nesycr.vocabulary import AXES, DENSITIES, MULTI_LEVEL_PER_DENSITY, SUBTASKS_PER_DENSITY, TASK_NAMES, Cell
+from nesycr.vocabulary import (
+    AXES,
+    DENSITIES,
+    MULTI_LEVEL_PER_DENSITY,
+    SUBTASKS_PER_DENSITY,
+    TASK_NAMES,
+    Cell,
+    TaskName,
+)
 
 EPISODES_PER_FILE: Mapping[str, Mapping[str, int]] = {
     **{axis: {"low": 15, "medium": 15, "high": 10} for axis in ("obst", "affo", "grip", "vacu")},
@@ -50,7 +58,7 @@ class Scenario:
         return (self.config.name, self.episode.episode_id, self.seed)
 
 
-def _pair(rng: random.Random, axis: str, ee_swap: bool) -> tuple[int, int]:
+def draw_pair(rng: random.Random, axis: str, ee_swap: bool) -> tuple[int, int]:
     """(source, target) obst_level of one subtask."""
     level = rng.choice((1, 2))
     if axis == "obst":
@@ -63,25 +71,54 @@ def _pair(rng: random.Random, axis: str, ee_swap: bool) -> tuple[int, int]:
     return (0, 0)
 
 
-def _episode(rng: random.Random, axis: str, density: str, episode_id: int, ee_swap: bool) -> EpisodeConfig:
-    n = SUBTASKS_PER_DENSITY[density]
-    multi = MULTI_LEVEL_PER_DENSITY[density]
-    tasks = rng.sample(TASK_NAMES, n)
-    variants = [rng.choice(VARIANTS) for _ in tasks]
-    levels = [_pair(rng, axis, ee_swap) for _ in tasks]
+def draw_subtasks(rng: random.Random, density: str, variants: Sequence[int]) -> tuple[list[TaskName], list[int]]:
+    """The subtasks of one episode in their order, and a variant for each drawn from `variants`."""
+    tasks = rng.sample(TASK_NAMES, SUBTASKS_PER_DENSITY[density])
+    return tasks, [rng.choice(variants) for _ in tasks]
+
+
+def ensure_change(
+    rng: random.Random,
+    axis: str,
+    ee_swap: bool,
+    levels: list[tuple[int, int]],
+    positions: Sequence[int] | None = None,
+) -> None:
+    """Make one subtask change its obstacles where the episode would otherwise change nothing.
+
+    obst and affo episodes always change obstacles, comb episodes unless they swap end
+    effectors. The changed subtask is drawn from `positions` (default: all of them).
+    """
     needs_change = axis in ("obst", "affo") or (axis == "comb" and not ee_swap)
     if needs_change and all(s == t for s, t in levels):
-        i = rng.randrange(n)
+        where = range(len(levels)) if positions is None else positions
+        i = where[rng.randrange(len(where))]
         level = rng.choice((1, 2))
         add = axis == "obst" or (axis == "comb" and rng.random() < 0.5)
         levels[i] = (0, level) if add else (level, 0)
-    ee: Embodiment | None = None
-    if axis == "grip":
-        ee = Embodiment.GRIPPER
-    elif axis == "vacu":
-        ee = Embodiment.SUCTION
-    elif ee_swap:
-        ee = rng.choice((Embodiment.GRIPPER, Embodiment.SUCTION))
+
+
+AXIS_EE: Mapping[str, Embodiment] = {"grip": Embodiment.GRIPPER, "vacu": Embodiment.SUCTION}
+"""The source end effector of every episode on a single embodiment axis."""
+
+
+def comb_swap_episodes(rng: random.Random, axis: str, density: str, count: int, swaps: int | None = None) -> set[int]:
+    """Which of a file's `count` episodes swap end effectors: `swaps` of them (default the reference's) in comb."""
+    if axis != "comb":
+        return set()
+    return set(rng.sample(range(count), COMB_EE_SWAPS[density] if swaps is None else swaps))
+
+
+def assemble_episode(
+    episode_id: int,
+    density: str,
+    tasks: Sequence[TaskName],
+    variants: Sequence[int],
+    levels: Sequence[tuple[int, int]],
+    ee: Embodiment | None,
+) -> EpisodeConfig:
+    """An episode whose source and target share subtasks, order and variants; `levels` are (source, target)."""
+    multi = MULTI_LEVEL_PER_DENSITY[density]
 
     def side(k: int) -> tuple[SubtaskConfig, ...]:
         return tuple(
@@ -92,6 +129,16 @@ def _episode(rng: random.Random, axis: str, density: str, episode_id: int, ee_sw
     return EpisodeConfig(episode_id=episode_id, source_subtasks=side(0), target_subtasks=side(1), ee_type=ee)
 
 
+def _episode(rng: random.Random, axis: str, density: str, episode_id: int, ee_swap: bool) -> EpisodeConfig:
+    tasks, variants = draw_subtasks(rng, density, VARIANTS)
+    levels = [draw_pair(rng, axis, ee_swap) for _ in tasks]
+    ensure_change(rng, axis, ee_swap, levels)
+    ee = AXIS_EE.get(axis)
+    if ee is None and ee_swap:
+        ee = rng.choice((Embodiment.GRIPPER, Embodiment.SUCTION))
+    return assemble_episode(episode_id, density, tasks, variants, levels, ee)
+
+
 def generate_grid(seed: int = 0) -> tuple[ConfigFile, ...]:
     """All fifteen files, in axis then density order; deterministic in `seed`."""
     rng = random.Random(seed)
@@ -99,7 +146,7 @@ def generate_grid(seed: int = 0) -> tuple[ConfigFile, ...]:
     for axis in AXES:
         for density in DENSITIES:
             count = EPISODES_PER_FILE[axis][density]
-            swaps = set(rng.sample(range(count), COMB_EE_SWAPS[density])) if axis == "comb" else set()
+            swaps = comb_swap_episodes(rng, axis, density, count)
             episodes = tuple(_episode(rng, axis, density, i, i in swaps) for i in range(count))
             files.append(ConfigFile(name=f"{axis}_{density}", cell=Cell(axis, density), episodes=episodes))
     return tuple(files)

@@ -6,6 +6,7 @@ import typer
 
 from nesycr.cli import bench as bench_cli
 from nesycr.cli import collect as collect_cli
+from nesycr.cli import grid as grid_cli
 from nesycr.cli import render as render_cli
 from nesycr.cli import report as report_cli
 from nesycr.cli import run as run_cli
@@ -22,6 +23,7 @@ bench_cli.register(app)
 report_cli.register(app)
 collect_cli.register(app)
 render_cli.register(app)
+grid_cli.register(app)
 
 
 def main() -> None:

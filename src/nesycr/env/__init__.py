@@ -1,6 +1,2 @@
-"""env layer: the benchmark world, the robot, physics and the primitive API."""
-
-import os
-
-# Off-screen rendering needs a GL backend chosen before the first mujoco import.
-os.environ.setdefault("MUJOCO_GL", "egl")
+"""env layer: the benchmark world (configs, tasks, rules, observer, primitive API, expert,
+demonstrations) and, in `env/mujoco`, the simulator that realises it."""

@@ -1,4 +1,4 @@
-"""The primitive API of the paper's Tables 3 and 4, over a running `World`.
+"""The primitive API of the paper's Tables 3 and 4, over a running `RobotWorld`.
 
 Generated policies call these methods as plain functions. Perception returns plain Python
 values (lists, floats, bools) so results can cross a process boundary. Every action either
@@ -17,18 +17,13 @@ from typing import Any
 import numpy as np
 
 from nesycr.embodiment import Embodiment
+from nesycr.env.api_rules import empty_floor_xy, finger_hits, refusal
 from nesycr.env.api_spec import MOVE_DIRECTIONS, primitives_for
-from nesycr.env.interfaces import ObjectKind
-from nesycr.env.motion import MotionTiming, Segment, execute, plan_path
+from nesycr.env.interfaces import MotionTiming, ObjectKind, RobotWorld, Segment
 from nesycr.env.robot.kinematics import approach_direction, check_pointing, tool_rotation, tool_yaw
-from nesycr.env.rules import FLOOR_TOP, STACK_TOLERANCE
-from nesycr.env.world import World
-from nesycr.errors import EmbodimentError, InvalidArgumentError, MotionError, NoFreeSpaceError
+from nesycr.env.rules import FLOOR_TOP
+from nesycr.errors import EmbodimentError, InvalidArgumentError, MotionError
 
-FLOOR_AABB = np.array([[0.11, -0.60, -0.01], [0.73, 0.61, 0.50]])
-"""The usable table area: objects outside it in x or y are refused."""
-OVERLAP_TOLERANCE = 0.005
-FLOOR_PAD = 0.02
 CLOSE_TIME = 0.3
 OPEN_TIME = 0.3
 VACUUM_TIME = 0.3
@@ -36,12 +31,6 @@ CLEARANCE_SHARES = (1.0, 0.75, 0.5, 0.25)
 """Above a target near the edge of the reach the full lift clearance may be out of reach: try less."""
 SYMMETRIC_KINDS = frozenset({ObjectKind.CUBE, ObjectKind.CYLINDER, ObjectKind.PIECE})
 """Square or round footprints: a quarter turn of the hand grasps them just as well."""
-FINGER_REACH = (0.036, 0.048, 0.058)
-"""Distances from the tool axis along the finger slide axis that the open fingers occupy (m)."""
-FINGER_HALF_WIDTH = 0.009
-FINGER_HEIGHTS = (0.005, 0.02, 0.04)
-"""Heights above the tool point where the open fingers are tested for neighbours (the pads end
-at the tool point, the finger bodies reach about 6 cm up) (m)."""
 _COUNTERPART = {
     "open_gripper": "deactivate_vacuum",
     "close_gripper": "activate_vacuum",
@@ -79,16 +68,11 @@ def _number(value: Any, what: str) -> float:
     return number
 
 
-def _overlap_xy(a: np.ndarray, b: np.ndarray, tolerance: float) -> bool:
-    """Boxes overlap in x and y by more than `tolerance` (touching neighbours do not count)."""
-    return bool(np.all(np.minimum(a[1, :2], b[1, :2]) - np.maximum(a[0, :2], b[0, :2]) > tolerance))
-
-
 class PrimitiveAPI:
     """The functions a policy calls, bound to one world."""
 
     def __init__(
-        self, world: World, *, keyframe_hook: KeyframeHook | None = None, timing: MotionTiming | None = None
+        self, world: RobotWorld, *, keyframe_hook: KeyframeHook | None = None, timing: MotionTiming | None = None
     ) -> None:
         self.world = world
         self.keyframe_hook = keyframe_hook
@@ -118,6 +102,9 @@ class PrimitiveAPI:
             centre[2] = FLOOR_TOP
         return [float(v) for v in centre]
 
+    def get_empty_floor_xy(self, obj_name: str) -> list[float]:
+        return empty_floor_xy(self.world, obj_name, self._box(obj_name))
+
     def get_obj_bbox(self, obj_name: str) -> list[list[float]]:
         return [[float(v) for v in row] for row in self._box(obj_name)]
 
@@ -132,52 +119,15 @@ class PrimitiveAPI:
         self._box(obj_name)
         return self.world.in_hand(obj_name)
 
-    def get_empty_floor_xy(self, obj_name: str) -> list[float]:
-        box = self._box(obj_name)
-        half = (box[1, :2] - box[0, :2]) / 2.0
-        here = box.mean(axis=0)[:2]
-        x_lo, x_hi = FLOOR_AABB[0, 0] + half[0], FLOOR_AABB[1, 0] - half[0] - 0.2
-        for name in ("hinge_body", "drawer_body"):
-            if name in self.world.object_names:
-                x_hi = min(x_hi, float(self.world.aabb(name)[0, 0]))
-        y_lo, y_hi = -0.30 + half[1] + 0.15, 0.31 - half[1] - 0.15
-        obstacles = [
-            self.world.aabb(name)
-            for name in self.world.object_names
-            if name != obj_name and self.world.scene_object(name).kind is not ObjectKind.FLOOR
-        ]
-        for obstacle in obstacles:
-            obstacle[0, :2] -= FLOOR_PAD
-            obstacle[1, :2] += FLOOR_PAD
-
-        def free(xy: np.ndarray) -> bool:
-            spot = np.array([[*(xy - half), 0.0], [*(xy + half), 0.0]])
-            return not any(_overlap_xy(spot, obstacle, 0.0) for obstacle in obstacles)
-
-        if x_lo <= here[0] <= x_hi and y_lo <= here[1] <= y_hi and free(here):
-            return [float(v) for v in here]
-        step = 0.6 * float(2.0 * half.max())
-        if x_lo <= x_hi and y_lo <= y_hi and step > 0.0:
-            xs = np.arange(x_lo, x_hi + 1e-9, step)
-            ys = np.arange(y_lo, y_hi + 1e-9, step)
-            grid = np.array([(x, y) for x in xs for y in ys])
-            for xy in grid[np.argsort(np.linalg.norm(grid - here, axis=1), kind="stable")]:
-                if free(xy):
-                    return [float(v) for v in xy]
-        raise NoFreeSpaceError(
-            f"no free spot on the table for {obj_name!r} (size {np.round(2 * half, 3).tolist()}) in x "
-            f"[{x_lo:.2f}, {x_hi:.2f}], y [{y_lo:.2f}, {y_hi:.2f}]; clear some space first"
-        )
-
     # --- motion ----------------------------------------------------------------------------
 
     def move_gripper_to(self, obj_name: str, depth: float = 0.01, pointing_to: str = "down") -> None:
         box = self._box(obj_name)
         depth = _number(depth, "depth")
         check_pointing(pointing_to)
-        refusal = self._refusal(obj_name, box)
-        if refusal is not None:
-            raise MotionError(f"move_gripper_to({obj_name!r}) refused: {refusal}")
+        refusal_reason = refusal(self.world, obj_name, box)
+        if refusal_reason is not None:
+            raise MotionError(f"move_gripper_to({obj_name!r}) refused: {refusal_reason}")
         is_handle = self.world.scene_object(obj_name).kind.is_handle
         if self.embodiment is Embodiment.SUCTION:
             depth = -0.01 if is_handle else 0.0
@@ -218,7 +168,7 @@ class PrimitiveAPI:
         goal = start_pos + distance * np.array(MOVE_DIRECTIONS[move_dir])
         self._check_above_table(goal)
         rotation = tool_rotation(pointing_to, tool_yaw(start_rot, self._pointing))
-        execute(self.world, plan_path(self.world, [(goal, rotation)], self.timing), self.timing)
+        self.world.execute(self.world.plan_path([(goal, rotation)], self.timing), self.timing)
         self._pointing = pointing_to
         self._moved = True
         self._record("move_parallel", move_dir=move_dir, offset=distance, pointing_to=pointing_to)
@@ -305,62 +255,8 @@ class PrimitiveAPI:
         if self.world.scene_object(obj_name).kind not in SYMMETRIC_KINDS:
             return yaw
         candidates = (yaw, yaw + math.pi / 2)
-        hits = [self._finger_hits(obj_name, target, candidate) for candidate in candidates]
+        hits = [finger_hits(self.world, obj_name, target, candidate) for candidate in candidates]
         return candidates[int(np.argmin(hits))]
-
-    def _finger_hits(self, obj_name: str, target: np.ndarray, yaw: float) -> int:
-        """How many points of the two open fingers, with the tool at `target`, lie in other objects."""
-        slide = tool_rotation("down", yaw)[:, 1]
-        side = np.array([-slide[1], slide[0], 0.0])
-        offsets = [
-            sign * reach * slide + across * side
-            for sign in (-1.0, 1.0)
-            for reach in FINGER_REACH
-            for across in (-FINGER_HALF_WIDTH, 0.0, FINGER_HALF_WIDTH)
-        ]
-        points = np.array([target + offset + [0.0, 0.0, dz] for offset in offsets for dz in FINGER_HEIGHTS])
-        count = 0
-        for name in self.world.object_names:
-            other = self.world.scene_object(name)
-            if name == obj_name or other.kind is ObjectKind.FLOOR or self.world.in_hand(name):
-                continue
-            other_box = self.world.aabb(name)
-            count += int(np.sum(np.all((points >= other_box[0]) & (points <= other_box[1]), axis=1)))
-        return count
-
-    def _refusal(self, obj_name: str, box: np.ndarray) -> str | None:
-        """The reference's feasibility rules; the reason when the target is refused."""
-        kind = self.world.scene_object(obj_name).kind
-        if kind in (ObjectKind.CUBE, ObjectKind.CYLINDER, ObjectKind.FRUIT) and (
-            np.any(box[0, :2] < FLOOR_AABB[0, :2]) or np.any(box[1, :2] > FLOOR_AABB[1, :2])
-        ):
-            return (
-                f"{obj_name!r} lies outside the workspace x {FLOOR_AABB[:, 0].tolist()}, "
-                f"y {FLOOR_AABB[:, 1].tolist()}"
-            )
-        if kind in (ObjectKind.CUBE, ObjectKind.CYLINDER):
-            for other in self.world.object_names:
-                if other == obj_name or self.world.scene_object(other).kind not in (ObjectKind.CUBE,
-                                                                                     ObjectKind.CYLINDER):
-                    continue
-                above = self.world.aabb(other)
-                if (
-                    _overlap_xy(box, above, OVERLAP_TOLERANCE)
-                    and above[0, 2] >= box[1, 2] - STACK_TOLERANCE
-                    and above[0, 2] > box[0, 2] + STACK_TOLERANCE
-                ):
-                    return f"{other!r} is stacked on {obj_name!r}; move {other!r} away first"
-        if kind is ObjectKind.DRAWER_HANDLE:
-            group = self.world.scene_object(obj_name).group
-            own = self.world.scene_object(obj_name).joint
-            for other in self.world.object_names:
-                drawer = self.world.scene_object(other)
-                if drawer.kind is not ObjectKind.DRAWER or drawer.group != group or drawer.joint == own:
-                    continue
-                cover = self.world.aabb(other)
-                if cover[1, 2] > box[1, 2] and _overlap_xy(box, cover, OVERLAP_TOLERANCE):
-                    return f"{other!r} overhangs {obj_name!r}; close {other!r} first"
-        return None
 
     def _check_above_table(self, goal: np.ndarray) -> None:
         if goal[2] < FLOOR_TOP - 0.005:
@@ -405,7 +301,7 @@ class PrimitiveAPI:
                     poses.append((target - new_dir * drop, rotation))
             poses.append((target, rotation))
             try:
-                segments = plan_path(self.world, poses, self.timing)
+                segments = self.world.plan_path(poses, self.timing)
             except MotionError as error:
                 first_error = first_error or error
                 continue
@@ -423,7 +319,7 @@ class PrimitiveAPI:
         raise first_error
 
     def _execute_move(self, segments: list[Segment], pointing_to: str) -> None:
-        execute(self.world, segments, self.timing)
+        self.world.execute(segments, self.timing)
         self._pointing = pointing_to
         self._moved = True
 
@@ -470,4 +366,4 @@ class PrimitiveAPI:
         self._open()
 
     def _settle(self, seconds: float) -> None:
-        self.world.step(max(1, round(seconds / self.world.model.opt.timestep)))
+        self.world.step(max(1, round(seconds / self.world.timestep)))

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
 
-import mujoco
 import numpy as np
 
 from nesycr.errors import EnvError
@@ -114,19 +113,18 @@ def rotated_half_extents(half_in_frame: np.ndarray, rot: np.ndarray) -> np.ndarr
     return np.abs(np.asarray(rot, dtype=float)) @ np.asarray(half_in_frame, dtype=float)
 
 
-def geoms_world_aabb(model: mujoco.MjModel, data: mujoco.MjData, geom_ids: Sequence[int]) -> np.ndarray:
-    """World AABB of the union of compiled MuJoCo geoms, from each geom's own local box.
-
-    Uses `model.geom_aabb` (centre and half size in the geom frame) and the geoms' current
-    poses in `data`, so it is exact for boxes and tight for round primitives.
-    """
-    if not geom_ids:
-        raise EnvError("geoms_world_aabb needs at least one geom id")
-    boxes = []
-    for gid in geom_ids:
-        local = np.asarray(model.geom_aabb[gid], dtype=float)
-        rot = np.asarray(data.geom_xmat[gid], dtype=float).reshape(3, 3)
-        pos = np.asarray(data.geom_xpos[gid], dtype=float)
-        c = pos + rot @ local[:3]
-        boxes.append(aabb_from_center(c, rotated_half_extents(local[3:], rot)))
-    return union(boxes)
+def segment_hits_box(start: np.ndarray, end: np.ndarray, box: np.ndarray) -> bool:
+    """Slab test: does the segment start-end meet the axis-aligned box [min, max]?"""
+    direction = end - start
+    t0, t1 = 0.0, 1.0
+    for axis in range(3):
+        if abs(direction[axis]) < 1e-12:
+            if start[axis] < box[0, axis] or start[axis] > box[1, axis]:
+                return False
+            continue
+        a = (box[0, axis] - start[axis]) / direction[axis]
+        b = (box[1, axis] - start[axis]) / direction[axis]
+        t0, t1 = max(t0, min(a, b)), min(t1, max(a, b))
+        if t0 > t1:
+            return False
+    return True

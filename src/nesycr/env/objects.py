@@ -1,10 +1,9 @@
-"""The benchmark's objects, built from MuJoCo primitives (no meshes).
+"""The benchmark's objects, built from primitive shapes (no meshes).
 
 An object is a tree of `Link`s, each a named body made of axis-aligned `Part`s. The tree
 is plain data, so the layout code can compute any link's world AABB at any joint values
-(`link_aabbs`) before MuJoCo is involved, and `add_to_spec` turns it into bodies, geoms and
-joints. An articulated link is placed at its *initial* joint value and that value is the
-joint's `ref`, so a MuJoCo reset (qpos0) starts the lid or drawer where the task put it.
+(`link_aabbs`) before any simulator is involved; a backend turns it into bodies, geoms and
+joints (`nesycr.env.mujoco.bodies`).
 """
 
 from __future__ import annotations
@@ -12,11 +11,10 @@ from __future__ import annotations
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 
-import mujoco
 import numpy as np
 
-from nesycr.env.geometry import Vec3, aabb_from_center, quat_of, rotation_about, union, yaw_matrix
-from nesycr.env.interfaces import ObjectKind, SceneObject
+from nesycr.env.geometry import Vec3, aabb_from_center, rotation_about, union, yaw_matrix
+from nesycr.env.interfaces import ObjectKind
 from nesycr.errors import EnvError
 
 RGBA = tuple[float, float, float, float]
@@ -39,18 +37,6 @@ FRUIT_COLOURS: Mapping[str, RGBA] = {
     "orange": (0.98, 0.55, 0.08, 1.0),
     "lemon": (0.98, 0.90, 0.25, 1.0),
 }
-
-_ROLLING_CONTACT: Mapping[str, object] = {"condim": 6, "friction": [1.0, 0.005, 0.02]}
-"""Round fruits get rolling resistance: with MuJoCo's default (condim 3) a sphere resting on the
-closed lid, which sags a few milliradians, rolls off by itself within two seconds."""
-
-_GEOM_TYPES = {
-    "box": mujoco.mjtGeom.mjGEOM_BOX,
-    "sphere": mujoco.mjtGeom.mjGEOM_SPHERE,
-    "cylinder": mujoco.mjtGeom.mjGEOM_CYLINDER,
-    "ellipsoid": mujoco.mjtGeom.mjGEOM_ELLIPSOID,
-}
-
 
 @dataclass(frozen=True)
 class Part:
@@ -159,7 +145,7 @@ def _joint_transform(joint: JointSpec, value: float) -> tuple[np.ndarray, np.nda
     return axis / np.linalg.norm(axis) * value, np.eye(3)
 
 
-def _link_frames(
+def link_frames(
     link: Link, origin: np.ndarray, rot: np.ndarray, placed: Placed, joints: Mapping[str, float] | None
 ) -> Iterator[tuple[Link, np.ndarray, np.ndarray]]:
     o = origin + rot @ np.asarray(link.pos, dtype=float)
@@ -175,12 +161,12 @@ def _link_frames(
         r = r @ turn
     yield link, o, r
     for child in link.children:
-        yield from _link_frames(child, o, r, placed, joints)
+        yield from link_frames(child, o, r, placed, joints)
 
 
 def link_aabbs(placed: Placed, joints: Mapping[str, float] | None = None) -> dict[str, np.ndarray]:
     """World AABB of every link of a placed object, at its initial joint values or at `joints`."""
-    frames = _link_frames(
+    frames = link_frames(
         placed.root, np.asarray(placed.pos, dtype=float), yaw_matrix(placed.yaw), placed, joints
     )
     return {link.name: union(p.world_aabb(o, r) for p in link.parts) for link, o, r in frames}
@@ -192,64 +178,6 @@ def root_aabb(placed: Placed) -> np.ndarray:
 
 def assembly_aabb(placed: Placed, joints: Mapping[str, float] | None = None) -> np.ndarray:
     return union(link_aabbs(placed, joints).values())
-
-
-def add_to_spec(spec: mujoco.MjSpec, placed: Placed) -> tuple[SceneObject, ...]:
-    """Add the placed tree to the spec's world body; one SceneObject per link, parent first."""
-    root = placed.root
-    frames = {
-        link.name: (o, r)
-        for link, o, r in _link_frames(
-            root, np.asarray(placed.pos, dtype=float), yaw_matrix(placed.yaw), placed, None
-        )
-    }
-    out: list[SceneObject] = []
-
-    def add(
-        link: Link, parent: mujoco.MjsBody, parent_o: np.ndarray, parent_r: np.ndarray, joint_name: str | None
-    ) -> None:
-        o, r = frames[link.name]
-        local_pos = parent_r.T @ (o - parent_o)
-        local_rot = parent_r.T @ r
-        body = parent.add_body(name=link.name, pos=local_pos.tolist(), quat=list(quat_of(local_rot)))
-        if link is root and placed.free:
-            body.add_freejoint(name=f"{link.name}/free")
-        own_joint = joint_name
-        if link.joint is not None:
-            j = link.joint
-            value = placed.joint_value(j)
-            jtype = mujoco.mjtJoint.mjJNT_HINGE if j.kind == "hinge" else mujoco.mjtJoint.mjJNT_SLIDE
-            body.add_joint(
-                name=j.name,
-                type=jtype,
-                axis=list(j.axis),
-                range=list(j.range),
-                damping=j.damping,
-                ref=value,
-                limited=mujoco.mjtLimited.mjLIMITED_TRUE,
-            )
-            own_joint = j.name
-        names = []
-        for i, part in enumerate(link.parts):
-            gname = f"{link.name}/{i}"
-            body.add_geom(
-                name=gname,
-                type=_GEOM_TYPES[part.shape],
-                size=[*part.size, 0, 0][:3],
-                pos=list(part.pos),
-                rgba=list(part.rgba),
-                density=link.density,
-                **(_ROLLING_CONTACT if link.kind is ObjectKind.FRUIT else {}),
-            )
-            names.append(gname)
-        out.append(
-            SceneObject(link.name, link.kind, link.name, tuple(names), own_joint, placed.group, link.colour)
-        )
-        for child in link.children:
-            add(child, body, o, r, own_joint)
-
-    add(root, spec.worldbody, np.zeros(3), np.eye(3), None)
-    return tuple(out)
 
 
 def _tray(outer: Vec3, base: float, wall: float, rgba: RGBA) -> tuple[Part, ...]:

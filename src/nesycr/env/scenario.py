@@ -2,7 +2,8 @@
 
 Recording a demonstration and running a program in the bench start from the same setup,
 so it lives here once; so does the end of a run, when the scene comes to rest under the
-checks and every subtask's outcome is read.
+checks and every subtask's outcome is read. This is also the one place that picks the
+simulator (`nesycr.env.mujoco`): a second backend is chosen here.
 """
 
 from __future__ import annotations
@@ -12,12 +13,12 @@ from pathlib import Path
 
 from nesycr.env.api import PrimitiveAPI
 from nesycr.env.config import ScenarioSide
+from nesycr.env.mujoco.scene import Scene, build_scenario
+from nesycr.env.mujoco.world import World
 from nesycr.env.observer import observe
-from nesycr.env.render import Renderer, world_centres
-from nesycr.env.scene import Scene, build_scenario
+from nesycr.env.stage import world_centres
 from nesycr.env.tasks.base import Outcome
 from nesycr.env.tasks.composite import CompositeTracker
-from nesycr.env.world import World
 from nesycr.symbolic.atoms import State
 
 FINAL_STEPS = 100
@@ -52,8 +53,11 @@ class LiveScenario:
 
     def render(self) -> dict[str, bytes]:
         """`{view: PNG, view_tagged: PNG}` of the world as it is now."""
-        with Renderer(self.world.model) as renderer:
-            return renderer.pngs(self.world.data, world_centres(self.world))
+        views = self.world.views()
+        try:
+            return views.pngs(world_centres(self.world))
+        finally:
+            views.close()
 
 
 def open_scenario(side: ScenarioSide) -> LiveScenario:

@@ -35,6 +35,7 @@ PROGRAM_FILENAME = "<policy>"
 _HEADER = struct.Struct(">I")
 _MAX_DEPTH = 16
 _MAX_MESSAGE_CHARS = 2000
+_SCALAR_TYPES = frozenset({type(None), bool, int, float, str})
 
 
 class Channel:
@@ -80,12 +81,19 @@ class ApiError(Exception):
 
 
 def plain(value: object, where: str, depth: int = 0) -> object:
-    """The value as JSON-ready plain data (tuples become lists), or a TypeError naming `where`."""
+    """The value as JSON-ready plain data (tuples become lists), or a TypeError naming `where`.
+
+    A flat list of scalars is checked in C (`map`, `set`), with no Python call per item: under
+    the memory watch's tracer a walk of a huge argument would spend the program's CPU time,
+    and the call would end as a timeout instead of being refused for its size.
+    """
     if value is None or isinstance(value, bool | int | float | str):
         return value
     if isinstance(value, list | tuple):
         if depth >= _MAX_DEPTH:
             raise TypeError(f"{where} is nested more than {_MAX_DEPTH} lists deep")
+        if set(map(type, value)) <= _SCALAR_TYPES:
+            return list(value)
         return [plain(item, where, depth + 1) for item in value]
     raise TypeError(f"{where} must be a number, string, bool, None or a list of them, not {type(value).__name__}")
 

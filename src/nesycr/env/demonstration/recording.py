@@ -17,22 +17,22 @@ from nesycr.env.config import ScenarioSide
 from nesycr.env.demonstration.storage import frame_path
 from nesycr.env.demonstration.types import RESET_ACTION, Demonstration, ExpertResult, Keyframe, ObjectState
 from nesycr.env.expert import run_expert
+from nesycr.env.interfaces import RobotWorld
 from nesycr.env.observer import observe
-from nesycr.env.render import VIEWS, Renderer
 from nesycr.env.scenario import open_scenario
+from nesycr.env.stage import VIEWS
 from nesycr.env.tasks.base import Outcome
-from nesycr.env.world import World
 from nesycr.errors import NesycrError
 
 
 class KeyframeRecorder:
     """Turns the world's current state into the next keyframe, rendering it when asked to."""
 
-    def __init__(self, world: World, *, embodiment_atom: bool, frames_dir: Path | None) -> None:
+    def __init__(self, world: RobotWorld, *, embodiment_atom: bool, frames_dir: Path | None) -> None:
         self.world = world
         self.embodiment_atom = embodiment_atom
         self.frames_dir = frames_dir
-        self.renderer = Renderer(world.model) if frames_dir is not None else None
+        self.renderer = world.views() if frames_dir is not None else None
         self.keyframes: list[Keyframe] = []
 
     def __call__(self, call: ActionCall) -> None:
@@ -46,7 +46,7 @@ class KeyframeRecorder:
         images: dict[str, Path] = {}
         if self.renderer is not None and self.frames_dir is not None:
             centres = {name: state.pos for name, state in objects.items() if name != "floor"}
-            for key, png in self.renderer.pngs(world.data, centres).items():
+            for key, png in self.renderer.pngs(centres).items():
                 path = self.frames_dir / frame_path(key, index)
                 path.parent.mkdir(parents=True, exist_ok=True)
                 path.write_bytes(png)

@@ -9,32 +9,33 @@ sizes fresh right before each motion. Object names are only passed through, so r
 every object renames the program and changes nothing else. An effect it cannot compile
 is a `ReasonerError` naming the operator and the effect, never a skipped step.
 
-Demonstrated operators carry the observer's view of each keyframe, so the writer reads
-them as a person would read the states: an approach or a grasp does not move an object
-(relations that change with it are the object settling); an object carried somewhere
-goes straight to where it ends up (the container it is dropped into, else the first
-support it rests on, possibly shown one keyframe after the release); an approach is for
-what the next operator grasps (the observer may name the drawer around a handle); and a
-handle is whatever is held while something opens or closes.
+Demonstrated operators carry the observer's view of each keyframe, read as a person reads
+states: an approach or a grasp moves no object (what changes is the object settling); a
+carried object goes straight to where it ends up (the container it is dropped into, else
+its first support, possibly shown one keyframe after the release); an approach is for what
+the next operator grasps; a handle is whatever is held while something opens or closes.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Sequence
 
 from nesycr.embodiment import Embodiment
 from nesycr.errors import ReasonerError
-from nesycr.reasoning.offline.codegen_helpers import HELPERS, helper_source
-from nesycr.reasoning.offline.families import OPENNESS, PHYSICAL, Family, family_of
+from nesycr.reasoning.offline import effects as read
+from nesycr.reasoning.offline.codegen_helpers import (
+    ENGAGE_CALL,
+    GRASP_HANDLE,
+    HELPERS,
+    RELEASE_CALL,
+    RELEASE_HANDLE,
+    helper_source,
+)
+from nesycr.reasoning.offline.codegen_state import ProgramStep, ToolState
+from nesycr.reasoning.offline.families import OPENNESS, PHYSICAL, family_of
 from nesycr.reasoning.protocol import CodeRequest
 from nesycr.symbolic.atoms import Atom
 from nesycr.symbolic.operators import Operator
-
-RELEASE_CALL = {Embodiment.GRIPPER: "open_gripper()", Embodiment.SUCTION: "deactivate_vacuum()"}
-ENGAGE_CALL = {Embodiment.GRIPPER: "close_gripper()", Embodiment.SUCTION: "activate_vacuum()"}
-GRASP_HANDLE = {Embodiment.GRIPPER: "grasp_handle", Embodiment.SUCTION: "attach_vacuum_handle"}
-RELEASE_HANDLE = {Embodiment.GRIPPER: "release_handle()", Embodiment.SUCTION: "detach_vacuum_handle()"}
 
 LIFT = 0.10
 """How far a held object is raised straight up when an operator only takes it off its support."""
@@ -49,41 +50,14 @@ def write_program(request: CodeRequest) -> str:
     return _Writer(request).write()
 
 
-@dataclass
-class _Tool:
-    """What the program has done to the end effector so far, as the writer tracks it."""
-
-    near: str | None = None
-    placed: bool = False
-    """Whether the tool reached `near` by an approach of this program, not by letting something go."""
-    held: str | None = None
-    closed_empty: bool = False
-    """Whether the fingers (or the cup) were closed on nothing: the tool is then a paddle."""
-    at: str | None = None
-    """The destination the held object has already been carried to."""
-    lifted: bool = False
-    """Whether the held object has been raised off where it was picked."""
-    landed: tuple[str, str] | None = None
-    """The last object let go and where it had been carried: seeing it arrive there later is no push."""
-    slots: dict[str, int] = field(default_factory=dict)
-
-
-@dataclass
-class _Step:
-    """One operator's share of the program and which of its added atoms that share explains."""
-
-    lines: list[str] = field(default_factory=list)
-    explained: set[Atom] = field(default_factory=set)
-
-
 class _Writer:
     def __init__(self, request: CodeRequest) -> None:
         self.request = request
         self.embodiment = Embodiment.parse(request.embodiment)
         self.family = family_of(self.embodiment)
         self.procedure: tuple[Operator, ...] = tuple(request.procedure)
-        self.handles = _handles(self.procedure, self.family)
-        self.tool = _Tool()
+        self.handles = read.handles_of(self.procedure, self.family)
+        self.tool = ToolState()
         self.used: set[str] = set()
 
     def write(self) -> str:
@@ -110,9 +84,9 @@ class _Writer:
     # -- one operator ----------------------------------------------------------------
 
     def _operator(self, index: int, op: Operator) -> list[str]:
-        self._check_effects(op)
+        read.check_effects(op, self.embodiment, self.request.objects)
         fam = self.family
-        step = _Step()
+        step = ProgramStep()
         opens = Atom(fam.free) in op.add
         released = self._released(op, opens)
         approached = self._approached(op)
@@ -145,32 +119,8 @@ class _Writer:
             )
         return step.lines
 
-    def _check_effects(self, op: Operator) -> None:
-        other = family_of(self.embodiment.other)
-        known = self.family.names | PHYSICAL | OPENNESS
-        for literal in op.effects:
-            atom = literal.atom
-            if atom.predicate in (self.family.marker, other.marker):
-                raise ReasonerError(f"operator {op.name}: effect {literal} changes the end effector itself")
-            if atom.predicate in other.names:
-                raise ReasonerError(
-                    f"operator {op.name}: effect {literal} belongs to the {other.embodiment.value} robot but "
-                    f"the target is the {self.embodiment.value} robot; adapt the procedure to it first"
-                )
-            if atom.predicate not in known:
-                raise ReasonerError(
-                    f"operator {op.name}: effect {literal} uses the predicate {atom.predicate}, which the "
-                    "code writer cannot turn into a motion"
-                )
-            unknown = [a for a in atom.args if self.request.objects and a not in self.request.objects]
-            if unknown:
-                raise ReasonerError(
-                    f"operator {op.name}: effect {literal} names {unknown[0]!r}, which is not among the "
-                    f"objects of the request ({', '.join(self.request.objects)})"
-                )
-
     def _released(self, op: Operator, opens: bool) -> str | None:
-        dropped = _args(op.delete, self.family.hold)
+        dropped = read.arguments(op.delete, self.family.hold)
         if len(dropped) > 1:
             raise ReasonerError(f"operator {op.name}: it releases {', '.join(dropped)} at once")
         if dropped:
@@ -178,7 +128,7 @@ class _Writer:
         return self.tool.held if opens else None
 
     def _approached(self, op: Operator) -> str | None:
-        targets = _args(op.add, self.family.near)
+        targets = read.arguments(op.add, self.family.near)
         if len(targets) > 1:
             raise ReasonerError(f"operator {op.name}: it approaches {', '.join(targets)} at once")
         return targets[0] if targets else None
@@ -190,14 +140,14 @@ class _Writer:
         handle is the drawer itself; the grasp that follows says what the tool was sent to.
         """
         if index + 1 < len(self.procedure):
-            grasped = _args(self.procedure[index + 1].add, self.family.hold)
+            grasped = read.arguments(self.procedure[index + 1].add, self.family.hold)
             if grasped and grasped[0] != obj:
                 return grasped[0]
         return obj
 
-    def _grasp_step(self, index: int, op: Operator, step: _Step) -> str | None:
+    def _grasp_step(self, index: int, op: Operator, step: ProgramStep) -> str | None:
         fam = self.family
-        grasped = _args(op.add, fam.hold)
+        grasped = read.arguments(op.add, fam.hold)
         engages = Atom(fam.engaged) in op.add
         if len(grasped) > 1:
             raise ReasonerError(f"operator {op.name}: it grasps {', '.join(grasped)} at once")
@@ -215,7 +165,7 @@ class _Writer:
             self.tool.near, self.tool.closed_empty = None, True
         return None
 
-    def _grasp(self, index: int, obj: str, step: _Step) -> None:
+    def _grasp(self, index: int, obj: str, step: ProgramStep) -> None:
         if self.tool.near != obj or not self.tool.placed:
             step.lines.append(self._approach(index, obj))
         if obj in self.handles:
@@ -226,7 +176,13 @@ class _Writer:
         self.tool.lifted = False
 
     def _motion_step(
-        self, index: int, op: Operator, approached: str | None, grasped: str | None, released: str | None, step: _Step
+        self,
+        index: int,
+        op: Operator,
+        approached: str | None,
+        grasped: str | None,
+        released: str | None,
+        step: ProgramStep,
     ) -> str | None:
         """The motion that makes the operator's relations true; relations it does not explain are
         consequences (an approach or a grasp does not move the object, other objects settle)."""
@@ -237,25 +193,25 @@ class _Writer:
             self._articulate(op, changed, step)
             return "articulate"
         if released is not None:
-            if _moves(relations, released):
+            if read.relates(relations, released):
                 self._carry(index, op, released, step, letting_go=True)
             return "carry"
-        if grasped is not None and _args(op.add, "OverOf", first=grasped):
+        if grasped is not None and read.arguments(op.add, "OverOf", first=grasped):
             self._carry(index, op, grasped, step, letting_go=False)
             return "carry"
         if grasped is not None or approached is not None:
             return None
         held, near = self.tool.held, self.tool.near
         if held is not None:
-            if _moves(relations, held) or (_leaves(op, held) and self._destination(index, held)):
+            if read.relates(relations, held) or (read.leaves_support(op, held) and self._destination(index, held)):
                 self._carry(index, op, held, step, letting_go=False)
                 return "carry"
             return self._lift(op, step)
         if near is not None:
             if self.tool.landed is not None and self.tool.landed[0] == near:
                 relations = [a for a in relations if a.args[1] != self.tool.landed[1]]
-            if _moves(relations, near):
-                goal = _goal(op, near, relations, allow_over=False)
+            if read.relates(relations, near):
+                goal = read.goal_of(op, near, relations, allow_over=False)
                 if not self.tool.placed:
                     step.lines.append(self._approach(index, near, pushing=True))
                 step.lines.append(self._push_line(near, goal))
@@ -286,17 +242,17 @@ class _Writer:
             return None
         following = self.procedure[index + 1]
         left = sorted({a.args[0] for a in op.delete if a.predicate in ("OnTopOf", "InsideOf")})
-        arriving = [obj for obj in left if _moves(following.add, obj)]
+        arriving = [obj for obj in left if read.relates(following.add, obj)]
         return arriving[0] if len(arriving) == 1 else None
 
-    def _release_step(self, op: Operator, released: str | None, step: _Step) -> None:
+    def _release_step(self, op: Operator, released: str | None, step: ProgramStep) -> None:
         obj = released or self.tool.held
         if obj is not None and obj in self.handles:
             step.lines.append(RELEASE_HANDLE[self.embodiment])
         else:
             step.lines.append(RELEASE_CALL[self.embodiment])
         step.explained.add(Atom(self.family.free))
-        around = _args(op.add, self.family.near)
+        around = read.arguments(op.add, self.family.near)
         self.tool.landed = (obj, self.tool.at) if obj is not None and self.tool.at is not None else None
         self.tool.held, self.tool.at, self.tool.closed_empty = None, None, False
         self.tool.near = around[0] if around else None
@@ -321,8 +277,8 @@ class _Writer:
             grasped = grasped or Atom(self.family.hold, (obj,)) in op.add
             if any(a.predicate == self.family.near for a in op.add) and not grasped:
                 return False
-            if _moves(sorted(op.add), obj):
-                return _drags(op, obj) or not grasped
+            if read.relates(sorted(op.add), obj):
+                return read.drags_into(op, obj) or not grasped
         return False
 
     def _push_line(self, obj: str, goal: str) -> str:
@@ -330,25 +286,25 @@ class _Writer:
         self.used.update(("toward", "distance_along"))
         return f'move_parallel(toward("{obj}", "{goal}"), distance_along("{obj}", "{goal}") + 0.02)'
 
-    def _paddle(self, op: Operator, obj: str, relations: Sequence[Atom], step: _Step) -> None:
+    def _paddle(self, op: Operator, obj: str, relations: Sequence[Atom], step: ProgramStep) -> None:
         """A push with the tool closed on nothing: from behind `obj`, straight through to the goal."""
-        goal = _goal(op, obj, relations, allow_over=False)
+        goal = read.goal_of(op, obj, relations, allow_over=False)
         self.used.update(("paddle_start", "paddle_angle", "paddle_travel", "toward"))
         step.lines += [
             f'move_to_position(paddle_start("{obj}", "{goal}"), angle=paddle_angle("{obj}", "{goal}"))',
             f'move_parallel(toward("{obj}", "{goal}"), paddle_travel("{obj}", "{goal}"))',
         ]
 
-    def _carry(self, index: int, op: Operator, obj: str, step: _Step, *, letting_go: bool) -> None:
+    def _carry(self, index: int, op: Operator, obj: str, step: ProgramStep, *, letting_go: bool) -> None:
         relations = [a for a in sorted(op.add) if a.predicate in PHYSICAL and a.args[0] == obj]
-        if not letting_go and _drags(op, obj):
-            goal = _goal(op, obj, relations, allow_over=False)
+        if not letting_go and read.drags_into(op, obj):
+            goal = read.goal_of(op, obj, relations, allow_over=False)
             step.lines.append(self._push_line(obj, goal))
             self.tool.at = goal
             return
         destination = self._destination(index, obj)
         if destination is None:
-            overs = _args(op.add, "OverOf", first=obj)
+            overs = read.arguments(op.add, "OverOf", first=obj)
             if not overs:
                 return
             rested = Atom("OnTopOf", (obj, overs[0]))
@@ -387,10 +343,10 @@ class _Writer:
             op = self.procedure[position]
             if position == stop and resting is not None:
                 break
-            into = _args(op.add, "InsideOf", first=obj)
+            into = read.arguments(op.add, "InsideOf", first=obj)
             if into and into[0] != resting:
                 return "InsideOf", into[0]
-            onto = _args(op.add, "OnTopOf", first=obj)
+            onto = read.arguments(op.add, "OnTopOf", first=obj)
             if onto and resting is None:
                 resting = onto[0]
             if position == stop:
@@ -399,17 +355,17 @@ class _Writer:
                 stop = position + 1
         return ("OnTopOf", resting) if resting is not None else None
 
-    def _lift(self, op: Operator, step: _Step) -> str | None:
+    def _lift(self, op: Operator, step: ProgramStep) -> str | None:
         held = self.tool.held
         if held is None or held in self.handles:
             return None
-        if _leaves(op, held):
+        if read.leaves_support(op, held):
             step.lines.append(f'move_parallel("up", {LIFT})')
             self.tool.at, self.tool.lifted = None, True
             return "lift"
         return None
 
-    def _articulate(self, op: Operator, changed: Sequence[str], step: _Step) -> None:
+    def _articulate(self, op: Operator, changed: Sequence[str], step: ProgramStep) -> None:
         if len(changed) > 1:
             raise ReasonerError(f"operator {op.name}: it opens or closes {', '.join(changed)} at once")
         part = changed[0]
@@ -436,61 +392,3 @@ class _Writer:
             f'    move_parallel({towards}, slide_travel("{part}", "{handle}"))',
         ]
         step.explained.add(Atom("Closed" if closed else "Open", (part,)))
-
-
-def _args(atoms: Iterable[Atom], predicate: str, first: str | None = None) -> list[str]:
-    """The arguments of `predicate` atoms: the first one, or the second for those whose first is `first`."""
-    if first is None:
-        return sorted({a.args[0] for a in atoms if a.predicate == predicate and a.args})
-    return sorted({a.args[1] for a in atoms if a.predicate == predicate and a.args[0] == first})
-
-
-def _moves(relations: Iterable[Atom], obj: str) -> bool:
-    return any(a.predicate in PHYSICAL and a.args[0] == obj for a in relations)
-
-
-def _leaves(op: Operator, obj: str) -> bool:
-    """Whether the operator takes `obj` off what it rested on or was inside."""
-    return any(a.predicate in ("OnTopOf", "InsideOf") and a.args[0] == obj for a in op.delete)
-
-
-def _drags(op: Operator, obj: str) -> bool:
-    """A push or drag: `obj` goes from resting on something straight into a container, never lifted."""
-    into = _args(op.add, "InsideOf", first=obj)
-    left = _args(op.delete, "OnTopOf", first=obj)
-    over = _args(op.add, "OverOf", first=obj)
-    return bool(into and left and not over)
-
-
-def _goal(op: Operator, obj: str, relations: Sequence[Atom], *, allow_over: bool) -> str:
-    order = ("InsideOf", "OnTopOf", "OverOf") if allow_over else ("InsideOf", "OnTopOf")
-    for predicate in order:
-        goals = sorted(a.args[1] for a in relations if a.predicate == predicate and a.args[0] == obj)
-        if len(goals) > 1:
-            places = " and ".join(goals)
-            raise ReasonerError(f"operator {op.name}: it puts {obj} {predicate} {places} at once")
-        if goals:
-            return goals[0]
-    found = " ".join(str(a) for a in relations) or "none"
-    raise ReasonerError(
-        f"operator {op.name}: {obj} is not held, so it can only be pushed into or onto something, "
-        f"but the effects on it are {found}"
-    )
-
-
-def _handles(procedure: Sequence[Operator], family: Family) -> frozenset[str]:
-    """Objects held (or, failing that, approached) while an operator opened or closed something."""
-    held: str | None = None
-    near: str | None = None
-    found: set[str] = set()
-    for op in procedure:
-        near = next(iter(_args(op.add, family.near)), near)
-        held = next(iter(_args(op.add, family.hold)), held)
-        if any(a.predicate in OPENNESS for a in op.add):
-            if held is not None:
-                found.add(held)
-            elif near is not None:
-                found.add(near)
-        if _args(op.delete, family.hold) or Atom(family.free) in op.add:
-            held = None
-    return frozenset(found)

@@ -15,6 +15,12 @@ from types import MappingProxyType
 
 from nesycr.embodiment import Embodiment
 
+RELEASE_CALL = {Embodiment.GRIPPER: "open_gripper()", Embodiment.SUCTION: "deactivate_vacuum()"}
+ENGAGE_CALL = {Embodiment.GRIPPER: "close_gripper()", Embodiment.SUCTION: "activate_vacuum()"}
+GRASP_HANDLE = {Embodiment.GRIPPER: "grasp_handle", Embodiment.SUCTION: "attach_vacuum_handle"}
+RELEASE_HANDLE = {Embodiment.GRIPPER: "release_handle()", Embodiment.SUCTION: "detach_vacuum_handle()"}
+"""The calls that engage and release the tool, and grasp and let go a handle, per end effector."""
+
 HOLD_HEIGHT = {Embodiment.GRIPPER: "size[2] / 2", Embodiment.SUCTION: "size[2]"}
 """Height of the tool point above a held object's bottom, for setting an object down on a support."""
 

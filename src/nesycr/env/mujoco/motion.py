@@ -10,14 +10,17 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import mujoco
 import numpy as np
 
+from nesycr.env.interfaces import MotionTiming, Segment
 from nesycr.env.robot.kinematics import VELOCITY_LIMITS, rotation_error
-from nesycr.env.world import World
 from nesycr.errors import MotionError
+
+if TYPE_CHECKING:
+    from nesycr.env.mujoco.world import World
 
 CATCH_UP_SPEED = 0.2
 """Joint speed (rad/s) of a catch-up move, slow enough that no arm joint saturates."""
@@ -25,44 +28,6 @@ CHATTER_ERROR = 0.03
 """A joint this far (rad) behind its target after a motion is saturated, not just settling."""
 SETTLE_PROGRESS = 0.0005
 """Extra settling stops once a round brings the tool less than this much closer (m)."""
-
-
-@dataclass(frozen=True)
-class MotionTiming:
-    """Speeds and pauses of the motions (simulated seconds)."""
-
-    min_duration: float = 0.4
-    speed_fraction: float = 0.5
-    """Share of the joint velocity limits a motion may use."""
-    tool_speed: float = 0.3
-    """Top tool speed in m/s."""
-    handle_slowdown: float = 2.0
-    """Motions dragging a handle run this many times slower, so the lid or drawer keeps up."""
-    pause: float = 0.04
-    settle: float = 0.2
-    path_step: float = 0.03
-    """Distance between IK points along a straight segment (m)."""
-    control_every: int = 4
-    """Physics steps between two updates of the joint targets."""
-    blocked_tolerance: float = 0.03
-    """A tool further than this from its goal after settling was blocked (m)."""
-    settled_tolerance: float = 0.003
-    """After a motion the arm keeps settling until the tool is this close to its goal (m)..."""
-    max_extra_settle: float = 1.0
-    """...or this many more simulated seconds have passed: a big wrist turn can still be catching
-    up when the profile ends, and closing the fingers then pushes the object away."""
-
-
-@dataclass(frozen=True)
-class Segment:
-    """A planned straight tool path as joint waypoints, with the tool goal for the final check."""
-
-    joints: tuple[np.ndarray, ...]
-    goal_pos: np.ndarray
-    tool_length: float
-    straight: bool = True
-    """False when the straight tool path was not feasible and the joints move directly instead
-    (the tool then sweeps a curve that may pass through what lies near the path)."""
 
 
 def _slerp_rotation(start: np.ndarray, end: np.ndarray, s: float) -> np.ndarray:
@@ -132,7 +97,7 @@ def _catch_up(world: World, final: np.ndarray, timing: MotionTiming) -> float:
     axes) saturate against each other and chatter in place; targets that start at the arm's
     actual joints keep every error small enough to stay below the force limits.
     """
-    dt = world.model.opt.timestep
+    dt = world.timestep
     start = world.arm_q
     duration = max(timing.settle, float(np.max(np.abs(final - start))) / CATCH_UP_SPEED)
     moved = _drive(world, _Path(np.array([start, final])), duration, timing)
@@ -151,7 +116,7 @@ def _drive(world: World, path: _Path, duration: float, timing: MotionTiming) -> 
     The speed fed to the actuators is the central difference of the targets over one
     control period, so the joints track the path itself rather than trail behind it.
     """
-    period = world.model.opt.timestep * timing.control_every
+    period = world.timestep * timing.control_every
     ticks = max(1, math.ceil(duration / period))
     targets = [path.at(_ease(tick / ticks)) for tick in range(ticks + 1)]
     for tick in range(1, ticks + 1):
@@ -184,7 +149,7 @@ class _Path:
 
 def execute(world: World, segments: Sequence[Segment], timing: MotionTiming) -> None:
     """Drive the joint targets through the planned segments, then check the tool got there."""
-    dt = world.model.opt.timestep
+    dt = world.timestep
     slow = timing.handle_slowdown if world.grasped_handle is not None else 1.0
     for index, segment in enumerate(segments):
         waypoints = np.array(segment.joints)

@@ -21,13 +21,9 @@ import mujoco
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
-from nesycr.env.interfaces import WorldView
+from nesycr.env.stage import IMAGE_SIZE, VIEWS
 from nesycr.errors import EnvError
 
-VIEWS: tuple[str, ...] = ("top", "front", "back")
-"""The demonstration cameras, in the order every consumer lists them."""
-
-IMAGE_SIZE = 384
 TAG_FONT_SIZE = 11
 TAG_OFFSET_PX = 10
 """Tags sit just below the projected centre, so the object itself stays visible."""
@@ -267,6 +263,21 @@ class Renderer:
         self.close()
 
 
-def world_centres(world: WorldView) -> dict[str, np.ndarray]:
-    """Where each object's tag goes: its AABB centre (the table itself is not tagged)."""
-    return {name: world.aabb(name).mean(axis=0) for name in world.object_names if name != "floor"}
+class WorldViews:
+    """A `Renderer` bound to one world's state: the `ViewRenderer` a `World` hands out."""
+
+    def __init__(self, renderer: Renderer, data: mujoco.MjData) -> None:
+        self._renderer = renderer
+        self._data = data
+
+    def pngs(self, centres: Mapping[str, Sequence[float]]) -> dict[str, bytes]:
+        return self._renderer.pngs(self._data, centres)
+
+    def close(self) -> None:
+        self._renderer.close()
+
+    def __enter__(self) -> WorldViews:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()

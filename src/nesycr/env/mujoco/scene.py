@@ -20,32 +20,13 @@ from nesycr.embodiment import Embodiment
 from nesycr.env.config import ScenarioSide, SubtaskConfig
 from nesycr.env.geometry import quat_of
 from nesycr.env.interfaces import ObjectKind, SceneObject
-from nesycr.env.objects import Placed, add_to_spec
-from nesycr.env.robot.panda import add_panda, add_welds
-from nesycr.env.rules import FLOOR_TOP
+from nesycr.env.mujoco.bodies import add_to_spec
+from nesycr.env.mujoco.panda import add_panda, add_welds
+from nesycr.env.objects import Placed
+from nesycr.env.stage import CAMERAS, FLOOR_BOX, IMAGE_SIZE, PEDESTAL_BOX, ROBOT_BASE
 from nesycr.env.tasks.base import Task
 from nesycr.env.tasks.composite import build_tasks, composite_instruction
 from nesycr.errors import EnvError
-
-FLOOR_BOX = ((0.0, -1.0, 0.0), (1.0, 1.0, FLOOR_TOP))
-PEDESTAL_BOX = ((-0.2, -0.2, 0.0), (0.1, 0.2, FLOOR_TOP))
-ROBOT_BASE = (0.0, 0.0, FLOOR_TOP)
-IMAGE_SIZE = 384
-
-
-@dataclass(frozen=True)
-class CameraSpec:
-    name: str
-    pos: tuple[float, float, float]
-    target: tuple[float, float, float]
-    fovy: float
-
-
-CAMERAS: tuple[CameraSpec, ...] = (
-    CameraSpec("top", (0.5, 0.0, 2.5), (0.49, 0.0, 0.0), 25.0),
-    CameraSpec("front", (2.0, 0.0, 1.0), (0.0, 0.0, 0.5), 30.0),
-    CameraSpec("back", (-1.0, 0.0, 1.0), (1.0, 0.0, 0.5), 30.0),
-)
 
 
 @dataclass(frozen=True)

@@ -1,7 +1,7 @@
 """The running world: a compiled scene, its physics state and the robot's attachments.
 
-`World` implements `WorldView` for the observer, the success checks, the primitive API and
-the expert. It owns stepping, so the per-step handle drag and the every-30-steps check hooks
+`World` implements `RobotWorld` (and so `WorldView`) for the observer, the success checks,
+the primitive API and the expert. It owns stepping, so the per-step handle drag and the every-30-steps check hooks
 run whatever moves the simulation.
 """
 
@@ -17,9 +17,13 @@ import mujoco
 import numpy as np
 
 from nesycr.embodiment import Embodiment
-from nesycr.env.interfaces import ObjectKind, SceneObject
+from nesycr.env.geometry import segment_hits_box
+from nesycr.env.interfaces import MotionTiming, SceneObject, Segment
+from nesycr.env.mujoco import motion
+from nesycr.env.mujoco.bodies import FURNITURE_CONTYPE, geom_box, set_furniture_contacts, weld_frame
+from nesycr.env.mujoco.panda import FINGER_RANGE, RobotHandles, robot_handles, weld_name
+from nesycr.env.mujoco.render import Renderer, WorldViews
 from nesycr.env.robot.kinematics import HOME, PandaChain
-from nesycr.env.robot.panda import FINGER_RANGE, RobotHandles, robot_handles, weld_name
 from nesycr.env.rules import CHECK_INTERVAL
 from nesycr.errors import EnvError, MotionError, UnknownObjectError
 
@@ -28,11 +32,6 @@ HANDLE_LEASH = 0.1
 """A grasped handle is let go when the tool point is farther than this from its box centre (m)."""
 HINGE_TORQUE = 1.0
 DRAWER_FORCE = 8.0
-FURNITURE_CONTYPE = 4
-"""Fixed and articulated objects (boxes, trays, board, lid, drawers, handles) get this contact bit:
-free objects and the table still touch them, the robot does not. Lids and drawers move through
-their handles (the drag below), and without a collision-aware planner a hand brushing a cabinet
-would only block motions."""
 RELEASE_GAP = 0.002
 RELEASE_CHECK = 10
 """A let-go object gets its robot contacts back once every tool geom is RELEASE_GAP (m) away,
@@ -80,7 +79,7 @@ class World:
         self.model = scene.spec.compile()
         self.model.opt.timestep = timestep
         self.model.opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
-        self._set_contact_classes(scene.objects)
+        set_furniture_contacts(self.model, scene.objects)
         self.data = mujoco.MjData(self.model)
         self._objects = {obj.name: obj for obj in scene.objects}
         self._names = tuple(obj.name for obj in scene.objects)
@@ -141,7 +140,7 @@ class World:
         cached = self._aabb_cache.get(name)
         if cached is None:
             self.scene_object(name)
-            cached = self._geom_box(self._geoms[name])
+            cached = geom_box(self.model, self.data, self._geoms[name])
             self._aabb_cache[name] = cached
         return cached.copy()
 
@@ -225,7 +224,21 @@ class World:
         w, x, y, z = self.data.xquat[self.model.body(self.scene_object(name).body).id]
         return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
+    @property
+    def timestep(self) -> float:
+        return float(self.model.opt.timestep)
+
+    def views(self) -> WorldViews:
+        """A renderer of the three views bound to this world's state."""
+        return WorldViews(Renderer(self.model), self.data)
+
     # --- acting ----------------------------------------------------------------------------
+
+    def plan_path(self, poses: Sequence[tuple[np.ndarray, np.ndarray]], timing: MotionTiming) -> list[Segment]:
+        return motion.plan_path(self, poses, timing)
+
+    def execute(self, segments: Sequence[Segment], timing: MotionTiming) -> None:
+        motion.execute(self, segments, timing)
 
     def add_check_hook(self, hook: Callable[[World], None]) -> None:
         """Call `hook(world)` every 30 steps from now on (the success checks attach here)."""
@@ -270,17 +283,7 @@ class World:
         if not obj.kind.movable:
             raise MotionError(f"cannot attach {name!r}: a {obj.kind.value} is fixed to the scene, not a free object")
         eq = self._weld_id(obj)
-        body = self.model.body(obj.body).id
-        tool_inverse = np.empty(4)
-        mujoco.mju_negQuat(tool_inverse, self.data.xquat[self._tool_body])
-        # The weld point is the object's origin (anchor given in the tool frame), so a small
-        # orientation error turns the object about itself instead of swinging it about the hand.
-        anchor = np.empty(3)
-        mujoco.mju_rotVecQuat(anchor, self.data.xpos[body] - self.data.xpos[self._tool_body], tool_inverse)
-        inverse = np.empty(4)
-        mujoco.mju_negQuat(inverse, self.data.xquat[body])
-        rel_quat = np.empty(4)
-        mujoco.mju_mulQuat(rel_quat, inverse, self.data.xquat[self._tool_body])
+        anchor, rel_quat = weld_frame(self.data, self._tool_body, self.model.body(obj.body).id)
         self.model.eq_data[eq, :] = 0.0
         self.model.eq_data[eq, 0:3] = anchor
         self.model.eq_data[eq, 6:10] = rel_quat
@@ -333,16 +336,6 @@ class World:
 
     # --- internals -------------------------------------------------------------------------
 
-    def _set_contact_classes(self, objects: Sequence[SceneObject]) -> None:
-        for obj in objects:
-            if obj.kind.movable or obj.kind is ObjectKind.FLOOR:
-                continue
-            for geom in obj.geoms:
-                g = self.model.geom(geom).id
-                if self.model.geom_contype[g] or self.model.geom_conaffinity[g]:
-                    self.model.geom_contype[g] = FURNITURE_CONTYPE
-                    self.model.geom_conaffinity[g] = 1
-
     def _restore_contacts(self) -> None:
         """Give a let-go object back its contacts with the robot once it is clear of the tool.
 
@@ -377,19 +370,6 @@ class World:
                 f"no weld for body {obj.body!r} of {obj.name!r}: the scene must call add_welds for every movable body"
             ) from None
 
-    def _geom_box(self, geoms: np.ndarray) -> np.ndarray:
-        local = self.model.geom_aabb[geoms]
-        rot = self.data.geom_xmat[geoms].reshape(-1, 3, 3)
-        centre = self.data.geom_xpos[geoms] + np.einsum("gij,gj->gi", rot, local[:, :3])
-        half = np.einsum("gij,gj->gi", np.abs(rot), local[:, 3:])
-        # Round geoms have exact boxes: a turned sphere's rotated local box would grow up to sqrt(3) times.
-        kinds, sizes = self.model.geom_type[geoms], self.model.geom_size[geoms]
-        sphere = kinds == mujoco.mjtGeom.mjGEOM_SPHERE
-        half[sphere] = sizes[sphere, :1]
-        ellipsoid = kinds == mujoco.mjtGeom.mjGEOM_ELLIPSOID
-        half[ellipsoid] = np.sqrt(np.einsum("gij,gj->gi", rot[ellipsoid] ** 2, sizes[ellipsoid] ** 2))
-        return np.stack([(centre - half).min(axis=0), (centre + half).max(axis=0)])
-
     def _drag_handle(self) -> None:
         """Pull the grasped handle's joint toward the tool; let go beyond the leash."""
         if self._handle is None:
@@ -413,20 +393,3 @@ class World:
         else:
             unit = offset / distance if distance > 1e-9 else np.zeros(3)
             self.data.qfrc_applied[dof] = DRAWER_FORCE * float(np.dot(axis, unit))
-
-
-def segment_hits_box(start: np.ndarray, end: np.ndarray, box: np.ndarray) -> bool:
-    """Slab test: does the segment start-end meet the axis-aligned box [min, max]?"""
-    direction = end - start
-    t0, t1 = 0.0, 1.0
-    for axis in range(3):
-        if abs(direction[axis]) < 1e-12:
-            if start[axis] < box[0, axis] or start[axis] > box[1, axis]:
-                return False
-            continue
-        a = (box[0, axis] - start[axis]) / direction[axis]
-        b = (box[1, axis] - start[axis]) / direction[axis]
-        t0, t1 = max(t0, min(a, b)), min(t1, max(a, b))
-        if t0 > t1:
-            return False
-    return True

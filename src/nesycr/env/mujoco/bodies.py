@@ -1,0 +1,136 @@
+"""The benchmark's objects as MuJoCo bodies, geoms and joints, and the world box of compiled geoms.
+
+An articulated link is placed at its *initial* joint value and that value is the joint's
+`ref`, so a MuJoCo reset (qpos0) starts the lid or drawer where the task put it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import mujoco
+import numpy as np
+
+from nesycr.env.geometry import quat_of, yaw_matrix
+from nesycr.env.interfaces import ObjectKind, SceneObject
+from nesycr.env.objects import Link, Placed, link_frames
+
+ROLLING_CONTACT: Mapping[str, object] = {"condim": 6, "friction": [1.0, 0.005, 0.02]}
+"""Round fruits get rolling resistance: with MuJoCo's default (condim 3) a sphere resting on the
+closed lid, which sags a few milliradians, rolls off by itself within two seconds."""
+
+GEOM_TYPES = {
+    "box": mujoco.mjtGeom.mjGEOM_BOX,
+    "sphere": mujoco.mjtGeom.mjGEOM_SPHERE,
+    "cylinder": mujoco.mjtGeom.mjGEOM_CYLINDER,
+    "ellipsoid": mujoco.mjtGeom.mjGEOM_ELLIPSOID,
+}
+
+
+def add_to_spec(spec: mujoco.MjSpec, placed: Placed) -> tuple[SceneObject, ...]:
+    """Add the placed tree to the spec's world body; one SceneObject per link, parent first."""
+    root = placed.root
+    frames = {
+        link.name: (o, r)
+        for link, o, r in link_frames(
+            root, np.asarray(placed.pos, dtype=float), yaw_matrix(placed.yaw), placed, None
+        )
+    }
+    out: list[SceneObject] = []
+
+    def add(
+        link: Link, parent: mujoco.MjsBody, parent_o: np.ndarray, parent_r: np.ndarray, joint_name: str | None
+    ) -> None:
+        o, r = frames[link.name]
+        local_pos = parent_r.T @ (o - parent_o)
+        local_rot = parent_r.T @ r
+        body = parent.add_body(name=link.name, pos=local_pos.tolist(), quat=list(quat_of(local_rot)))
+        if link is root and placed.free:
+            body.add_freejoint(name=f"{link.name}/free")
+        own_joint = joint_name
+        if link.joint is not None:
+            j = link.joint
+            value = placed.joint_value(j)
+            jtype = mujoco.mjtJoint.mjJNT_HINGE if j.kind == "hinge" else mujoco.mjtJoint.mjJNT_SLIDE
+            body.add_joint(
+                name=j.name,
+                type=jtype,
+                axis=list(j.axis),
+                range=list(j.range),
+                damping=j.damping,
+                ref=value,
+                limited=mujoco.mjtLimited.mjLIMITED_TRUE,
+            )
+            own_joint = j.name
+        names = []
+        for i, part in enumerate(link.parts):
+            gname = f"{link.name}/{i}"
+            body.add_geom(
+                name=gname,
+                type=GEOM_TYPES[part.shape],
+                size=[*part.size, 0, 0][:3],
+                pos=list(part.pos),
+                rgba=list(part.rgba),
+                density=link.density,
+                **(ROLLING_CONTACT if link.kind is ObjectKind.FRUIT else {}),
+            )
+            names.append(gname)
+        out.append(
+            SceneObject(link.name, link.kind, link.name, tuple(names), own_joint, placed.group, link.colour)
+        )
+        for child in link.children:
+            add(child, body, o, r, own_joint)
+
+    add(root, spec.worldbody, np.zeros(3), np.eye(3), None)
+    return tuple(out)
+
+
+def geom_box(model: mujoco.MjModel, data: mujoco.MjData, geoms: np.ndarray) -> np.ndarray:
+    """World AABB of compiled geoms from their local boxes; round geoms get their exact extent."""
+    local = model.geom_aabb[geoms]
+    rot = data.geom_xmat[geoms].reshape(-1, 3, 3)
+    centre = data.geom_xpos[geoms] + np.einsum("gij,gj->gi", rot, local[:, :3])
+    half = np.einsum("gij,gj->gi", np.abs(rot), local[:, 3:])
+    # Round geoms have exact boxes: a turned sphere's rotated local box would grow up to sqrt(3) times.
+    kinds, sizes = model.geom_type[geoms], model.geom_size[geoms]
+    sphere = kinds == mujoco.mjtGeom.mjGEOM_SPHERE
+    half[sphere] = sizes[sphere, :1]
+    ellipsoid = kinds == mujoco.mjtGeom.mjGEOM_ELLIPSOID
+    half[ellipsoid] = np.sqrt(np.einsum("gij,gj->gi", rot[ellipsoid] ** 2, sizes[ellipsoid] ** 2))
+    return np.stack([(centre - half).min(axis=0), (centre + half).max(axis=0)])
+
+
+FURNITURE_CONTYPE = 4
+"""Fixed and articulated objects (boxes, trays, board, lid, drawers, handles) get this contact bit:
+free objects and the table still touch them, the robot does not. Lids and drawers move through
+their handles (the world's handle drag), and without a collision-aware planner a hand brushing
+a cabinet would only block motions."""
+
+
+def set_furniture_contacts(model: mujoco.MjModel, objects: Sequence[SceneObject]) -> None:
+    """Give every colliding geom of a fixed or articulated object the furniture contact class."""
+    for obj in objects:
+        if obj.kind.movable or obj.kind is ObjectKind.FLOOR:
+            continue
+        for geom in obj.geoms:
+            g = model.geom(geom).id
+            if model.geom_contype[g] or model.geom_conaffinity[g]:
+                model.geom_contype[g] = FURNITURE_CONTYPE
+                model.geom_conaffinity[g] = 1
+
+
+def weld_frame(data: mujoco.MjData, tool_body: int, body: int) -> tuple[np.ndarray, np.ndarray]:
+    """The weld's anchor (in the tool frame) and relative orientation that hold `body` where it is now.
+
+    The weld point is the object's origin, so a small orientation error turns the object about
+    itself instead of swinging it about the hand.
+    """
+    tool_inverse = np.empty(4)
+    mujoco.mju_negQuat(tool_inverse, data.xquat[tool_body])
+    anchor = np.empty(3)
+    mujoco.mju_rotVecQuat(anchor, data.xpos[body] - data.xpos[tool_body], tool_inverse)
+    inverse = np.empty(4)
+    mujoco.mju_negQuat(inverse, data.xquat[body])
+    rel_quat = np.empty(4)
+    mujoco.mju_mulQuat(rel_quat, inverse, data.xquat[tool_body])
+    return anchor, rel_quat

@@ -1,0 +1,44 @@
+"""The stage every episode is set on: the table, the robot's pedestal and base, the three views.
+
+These are facts of the benchmark (the reference's table and cameras), the same for any
+simulator that realises it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from nesycr.env.interfaces import WorldView
+from nesycr.env.rules import FLOOR_TOP
+
+FLOOR_BOX = ((0.0, -1.0, 0.0), (1.0, 1.0, FLOOR_TOP))
+"""The table top, the object named `floor`."""
+PEDESTAL_BOX = ((-0.2, -0.2, 0.0), (0.1, 0.2, FLOOR_TOP))
+ROBOT_BASE = (0.0, 0.0, FLOOR_TOP)
+
+IMAGE_SIZE = 384
+"""Side of every rendered view, in pixels."""
+VIEWS: tuple[str, ...] = ("top", "front", "back")
+"""The demonstration cameras, in the order every consumer lists them."""
+
+
+@dataclass(frozen=True)
+class CameraSpec:
+    name: str
+    pos: tuple[float, float, float]
+    target: tuple[float, float, float]
+    fovy: float
+
+
+CAMERAS: tuple[CameraSpec, ...] = (
+    CameraSpec("top", (0.5, 0.0, 2.5), (0.49, 0.0, 0.0), 25.0),
+    CameraSpec("front", (2.0, 0.0, 1.0), (0.0, 0.0, 0.5), 30.0),
+    CameraSpec("back", (-1.0, 0.0, 1.0), (1.0, 0.0, 0.5), 30.0),
+)
+
+
+def world_centres(world: WorldView) -> dict[str, np.ndarray]:
+    """Where each object's tag goes: its AABB centre (the table itself is not tagged)."""
+    return {name: world.aabb(name).mean(axis=0) for name in world.object_names if name != "floor"}
