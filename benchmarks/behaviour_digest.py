@@ -56,6 +56,14 @@ def _logged(name: str, function: Callable[..., Any], log: list[list[str]]) -> Ca
     return call
 
 
+def without_clock(line: dict[str, Any]) -> dict[str, Any]:
+    """A result line without its wall-clock times, the one part that differs between runs."""
+    line.pop("timings", None)
+    for usage in line.get("reasoner_usage", {}).values():
+        usage.pop("seconds", None)
+    return line
+
+
 def digest_episode(config_name: str, episode_id: int, configs: Path) -> dict[str, Any]:
     config = next(c for c in load_configs(configs) if c.name == config_name)
     (job,) = plan_jobs([config], seeds=[0], method="nesycr", episodes=[episode_id])
@@ -73,9 +81,7 @@ def digest_episode(config_name: str, episode_id: int, configs: Path) -> dict[str
         run_policy(run.program.source, functions)
     assert run.result is not None
     line = run.result.model_dump(mode="json")
-    line.pop("timings", None)
-    for usage in line["reasoner_usage"].values():
-        usage.pop("seconds", None)
+    without_clock(line)
     return {
         "demonstration": keyframes,
         "program": run.program.source if run.program else None,
@@ -100,6 +106,8 @@ def main() -> None:
     if args.compare is None:
         return
     before = json.loads(args.compare.read_text())
+    for episode in before.values():
+        without_clock(episode["result"])
     differing = 0
     for key, after in digest.items():
         for part in ("demonstration", "program", "calls", "result"):

@@ -6,11 +6,11 @@ from nesycr.bench.metrics import compute_metrics, edit_distance, estimate, norma
 from nesycr.bench.results import EpisodeResult, ErrorRecord, SubtaskResult
 
 
-def result(outcomes, *, label=(), seq=(), demo=(), n=None, errors=(), episode_id=0):
+def result(outcomes, *, label=(), seq=(), demo=(), n=None, errors=(), episode_id=0, seed=0):
     return EpisodeResult(
         config="obst_low",
         episode_id=episode_id,
-        seed=0,
+        seed=seed,
         method="m",
         reasoner="offline",
         axis="obst",
@@ -71,3 +71,22 @@ def test_empty_and_single_episode():
     assert one.sr.mean == 1.0 and one.sr.stderr is None
     assert one.sr.percent() == "100.00 ± n/a"
     assert estimate([0.0, 1.0]).stderr == pytest.approx(0.5)
+
+
+def test_the_seeds_of_one_episode_count_as_one_scenario_for_the_standard_error():
+    ok, bad = ["full_success"], ["fail"]
+    twice = [result(o, episode_id=i, seed=s) for i, o in enumerate([ok, bad]) for s in (0, 1)]
+    m = compute_metrics(twice)
+    assert m.sr.mean == pytest.approx(0.5) and m.sr.n == 2 and m.n == 4
+    assert m.sr.stderr == pytest.approx(estimate([1.0, 0.0]).stderr)
+    split = compute_metrics([result(ok, seed=0), result(bad, seed=1)])
+    assert split.sr.mean == pytest.approx(0.5) and split.sr.n == 1 and split.sr.stderr is None
+
+
+def test_the_report_shows_sr_per_seed_and_what_varies():
+    from nesycr.bench.report import RunSummary, markdown_table
+
+    runs = [RunSummary("r", (result(["full_success"], seed=0), result(["fail"], seed=1)))]
+    text = markdown_table(runs)
+    assert "| r | 0 | 100.00 ± n/a | 1 |" in text and "| r | 1 | 0.00 ± n/a | 1 |" in text
+    assert "What varies: seed 0 is the reference layout" in text

@@ -2,12 +2,14 @@
 
 Every episode of a run counts: an episode that crashed, timed out or had its program
 refused is a failure in SR and GC, never a missing sample (the reference drops them).
+The seeds of one episode share its configuration, so they are not independent samples:
+each episode's seeds are averaged first, and the standard error is taken over episodes.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Hashable, Sequence
 from dataclasses import dataclass
 
 from nesycr.bench.results import EpisodeResult
@@ -54,6 +56,19 @@ def estimate(values: Sequence[float]) -> Estimate:
     return Estimate(mean, math.sqrt(var) / math.sqrt(n), n)
 
 
+def clustered_estimate(samples: Sequence[tuple[Hashable, float]]) -> Estimate:
+    """Mean and standard error over clusters (each cluster's samples averaged first); n counts clusters."""
+    clusters: dict[Hashable, list[float]] = {}
+    for key, value in samples:
+        clusters.setdefault(key, []).append(value)
+    return estimate([sum(values) / len(values) for values in clusters.values()])
+
+
+def scenario_of(result: EpisodeResult) -> tuple[str, int]:
+    """The independent unit of a run: one episode of one config file, whatever its seed."""
+    return (result.config, result.episode_id)
+
+
 def procedure_deviation(result: EpisodeResult) -> float:
     """The paper's PD term: achieved order in the target against the demonstrated order.
 
@@ -84,10 +99,10 @@ class Metrics:
 def compute_metrics(results: Sequence[EpisodeResult]) -> Metrics:
     successes = [r for r in results if r.success]
     return Metrics(
-        sr=estimate([1.0 if r.success else 0.0 for r in results]),
-        gc=estimate([r.goal_condition for r in results]),
-        pd=estimate([procedure_deviation(r) for r in successes]),
-        pd_reference=estimate([reference_procedure_deviation(r) for r in results]),
+        sr=clustered_estimate([(scenario_of(r), 1.0 if r.success else 0.0) for r in results]),
+        gc=clustered_estimate([(scenario_of(r), r.goal_condition) for r in results]),
+        pd=clustered_estimate([(scenario_of(r), procedure_deviation(r)) for r in successes]),
+        pd_reference=clustered_estimate([(scenario_of(r), reference_procedure_deviation(r)) for r in results]),
         n=len(results),
         errors=sum(1 for r in results if r.errors),
     )

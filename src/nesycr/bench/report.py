@@ -11,6 +11,7 @@ from pathlib import Path
 
 from nesycr.bench.metrics import Metrics, compute_metrics
 from nesycr.bench.results import EpisodeResult, read_results
+from nesycr.env.variation import describe as describe_variation
 from nesycr.errors import BenchError
 from nesycr.vocabulary import AXIS_CATEGORY, CATEGORIES, DENSITIES, DENSITY_LABEL
 
@@ -72,11 +73,22 @@ def markdown_table(runs: Sequence[RunSummary]) -> str:
         )
     lines.append("")
     lines.append(
-        "SR, GC, PD in percent, mean ± standard error. PD is over successful episodes against the "
-        "demonstrated achievement order (lower is better); the reference variant is over all episodes "
-        "against the goal label."
+        "SR, GC, PD in percent, mean ± standard error over episodes (each episode's seeds averaged first). "
+        "PD is over successful episodes against the demonstrated achievement order (lower is better); the "
+        "reference variant is over all episodes against the goal label."
     )
+    lines += ["", *seed_table(runs)]
     return "\n".join(lines) + "\n"
+
+
+def seed_table(runs: Sequence[RunSummary]) -> list[str]:
+    """SR of every run under each of its seeds, and what a seed varies."""
+    lines = ["| Run | seed | SR | episodes |", "|---|---|---|---|"]
+    for run in runs:
+        for seed in sorted({r.seed for r in run.results}):
+            m = compute_metrics([r for r in run.results if r.seed == seed])
+            lines.append(f"| {run.label} | {seed} | {m.sr.percent()} | {m.n} |")
+    return [*lines, "", f"What varies: {describe_variation()}."]
 
 
 def csv_table(runs: Sequence[RunSummary]) -> str:

@@ -6,7 +6,7 @@ An articulated link is placed at its *initial* joint value and that value is the
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 
 import mujoco
 import numpy as np
@@ -14,10 +14,24 @@ import numpy as np
 from nesycr.env.geometry import quat_of, yaw_matrix
 from nesycr.env.interfaces import ObjectKind, SceneObject
 from nesycr.env.objects import Link, Placed, link_frames
+from nesycr.env.variation import NO_SCALES, PhysicsScales
 
-ROLLING_CONTACT: Mapping[str, object] = {"condim": 6, "friction": [1.0, 0.005, 0.02]}
-"""Round fruits get rolling resistance: with MuJoCo's default (condim 3) a sphere resting on the
-closed lid, which sags a few milliradians, rolls off by itself within two seconds."""
+ROLLING_FRICTION = (1.0, 0.005, 0.02)
+"""Round fruits get rolling resistance (and condim 6): with MuJoCo's default (condim 3) a sphere
+resting on the closed lid, which sags a few milliradians, rolls off by itself within two seconds."""
+
+DEFAULT_FRICTION = (1.0, 0.005, 0.0001)
+"""MuJoCo's default geom friction: sliding, torsional, rolling."""
+
+
+def _contact(link: Link, scale: float) -> dict[str, object]:
+    """The contact settings of a link's geoms, its sliding friction scaled by `scale` (1: unchanged)."""
+    if link.kind is ObjectKind.FRUIT:
+        return {"condim": 6, "friction": [ROLLING_FRICTION[0] * scale, *ROLLING_FRICTION[1:]]}
+    if scale == 1.0:
+        return {}
+    return {"friction": [DEFAULT_FRICTION[0] * scale, *DEFAULT_FRICTION[1:]]}
+
 
 GEOM_TYPES = {
     "box": mujoco.mjtGeom.mjGEOM_BOX,
@@ -27,8 +41,11 @@ GEOM_TYPES = {
 }
 
 
-def add_to_spec(spec: mujoco.MjSpec, placed: Placed) -> tuple[SceneObject, ...]:
-    """Add the placed tree to the spec's world body; one SceneObject per link, parent first."""
+def add_to_spec(spec: mujoco.MjSpec, placed: Placed, physics: PhysicsScales = NO_SCALES) -> tuple[SceneObject, ...]:
+    """Add the placed tree to the spec's world body; one SceneObject per link, parent first.
+
+    `physics` scales each free link's density (so its mass) and sliding friction.
+    """
     root = placed.root
     frames = {
         link.name: (o, r)
@@ -71,8 +88,8 @@ def add_to_spec(spec: mujoco.MjSpec, placed: Placed) -> tuple[SceneObject, ...]:
                 size=[*part.size, 0, 0][:3],
                 pos=list(part.pos),
                 rgba=list(part.rgba),
-                density=link.density,
-                **(ROLLING_CONTACT if link.kind is ObjectKind.FRUIT else {}),
+                density=link.density * physics.mass.get(link.name, 1.0),
+                **_contact(link, physics.friction.get(link.name, 1.0)),
             )
             names.append(gname)
         out.append(

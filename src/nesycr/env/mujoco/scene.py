@@ -20,12 +20,13 @@ from nesycr.embodiment import Embodiment
 from nesycr.env.config import ScenarioSide, SubtaskConfig
 from nesycr.env.geometry import quat_of
 from nesycr.env.interfaces import ObjectKind, SceneObject
+from nesycr.env.layout import lay_out
 from nesycr.env.mujoco.bodies import add_to_spec
 from nesycr.env.mujoco.panda import add_panda, add_welds
 from nesycr.env.objects import Placed
 from nesycr.env.stage import CAMERAS, FLOOR_BOX, IMAGE_SIZE, PEDESTAL_BOX, ROBOT_BASE
 from nesycr.env.tasks.base import Task
-from nesycr.env.tasks.composite import build_tasks, composite_instruction
+from nesycr.env.tasks.composite import composite_instruction
 from nesycr.errors import EnvError
 
 
@@ -126,14 +127,15 @@ def build_scene(
 ) -> Scene:
     """The scene of one episode side. `with_robot=False` leaves the robot out (layout checks)."""
     ee = Embodiment.parse(embodiment)
-    tasks = build_tasks(subtasks, episode_id)
+    layout = lay_out(subtasks, episode_id, ee, seed)
+    tasks = layout.tasks
     spec = mujoco.MjSpec()
     spec.modelname = f"nesycr_episode_{episode_id}"
     spec.compiler.degree = False
     objects = [_add_stage(spec)]
     placed = [p for task in tasks for p in task.placed]
     for p in placed:
-        objects.extend(add_to_spec(spec, p))
+        objects.extend(add_to_spec(spec, p, layout.physics))
     if with_robot:
         handles = add_panda(spec, ee, ROBOT_BASE)
         add_welds(spec, handles.tool_body, [o.body for o in objects if o.kind.movable])
