@@ -1,12 +1,13 @@
-"""The scripted expert on every side of the reference episodes: success rate and speed.
+"""The scripted expert on every side of the reference episodes (or stress grids): success and speed.
 
 For each episode of every config file, the expert runs in the source and in the target side
-(seed 0; 15 files, 220 episodes, 440 sides), without rendering, and the script reports the
-share of sides where every subtask ended full_success, the wall time per side and the
-simulated seconds per wall second, per density. Failures are listed with their reason.
+(seed 0; 15 files, 220 episodes, 440 sides per folder), without rendering, and the script
+reports the share of sides where every subtask ended full_success, the wall time per side,
+the simulated seconds per wall second, and the sides whose demonstration has side effects
+(`nesycr.env.demonstration.cleanliness`), per density. Failures are listed with their reason.
 Usage (from the repository root):
 
-    .venv/bin/python benchmarks/expert_sweep.py [--configs ../shared/benchmark/official-configs]
+    .venv/bin/python benchmarks/expert_sweep.py [--configs FOLDER [FOLDER ...]]
         [--limit N] [--workers N] [--json runs/expert_sweep.json]
 
 With --workers above 1 the sides run in separate processes; wall time per side is then
@@ -25,13 +26,14 @@ from pathlib import Path
 
 from nesycr.env.config import ConfigFile, Side, load_config_dir
 from nesycr.env.demonstration import record_demonstration
+from nesycr.env.demonstration.cleanliness import side_effects
 
 DEFAULT_CONFIGS = Path(__file__).resolve().parents[1] / ".." / "shared" / "benchmark" / "official-configs"
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--configs", type=Path, default=DEFAULT_CONFIGS)
+    parser.add_argument("--configs", type=Path, nargs="+", default=[DEFAULT_CONFIGS])
     parser.add_argument("--limit", type=int, default=None, help="episodes per file (default: all)")
     parser.add_argument("--workers", type=int, default=1, help="processes (default: 1)")
     parser.add_argument("--json", type=Path, default=None, help="also write every side's record here")
@@ -39,7 +41,8 @@ def main() -> None:
 
     sides = [
         (config, episode.episode_id, side)
-        for config in load_config_dir(args.configs)
+        for folder in args.configs
+        for config in load_config_dir(folder)
         for episode in config.episodes[: args.limit]
         for side in (Side.SOURCE, Side.TARGET)
     ]
@@ -83,6 +86,7 @@ def _run_side(side_key: tuple[ConfigFile, int, Side]) -> dict[str, object]:
         "subtasks": [list(r) for r in result.subtask_results],
         "error": result.error,
         "keyframes": len(demo.keyframes),
+        "side_effects": list(side_effects(demo)),
         "wall_s": result.wall_seconds,
         "sim_s": result.sim_seconds,
     }
@@ -93,8 +97,8 @@ def report(rows: list[dict[str, object]], total: float) -> str:
     for row in rows:
         groups[str(row["density"])].append(row)
     lines = [
-        "| density | sides | expert success | keyframes / side | wall s / side | sim s / wall s |",
-        "|---|---|---|---|---|---|",
+        "| density | sides | expert success | clean | keyframes / side | wall s / side | sim s / wall s |",
+        "|---|---|---|---|---|---|---|",
     ]
     for density in ("low", "medium", "high"):
         part = groups.get(density, [])
@@ -111,8 +115,10 @@ def _line(label: str, rows: list[dict[str, object]]) -> str:
     wall = sum(float(r["wall_s"]) for r in rows)
     sim = sum(float(r["sim_s"]) for r in rows)
     frames = sum(int(r["keyframes"]) for r in rows)
+    clean = sum(not r.get("side_effects") for r in rows)
     return (
-        f"| {label} | {n} | {ok}/{n} ({100.0 * ok / n:.1f}%) | {frames / n:.0f} | {wall / n:.2f} | {sim / wall:.1f} |"
+        f"| {label} | {n} | {ok}/{n} ({100.0 * ok / n:.1f}%) | {clean}/{n} | {frames / n:.0f} | {wall / n:.2f} "
+        f"| {sim / wall:.1f} |"
     )
 
 

@@ -9,12 +9,17 @@ from __future__ import annotations
 import math
 
 from nesycr.env.experts.hand import Hand
+from nesycr.env.experts.space import free_spot
 from nesycr.env.tasks.hinge import HingeTask
 
 DROP_ABOVE = 0.03
 FRUIT_DEPTH = 0.25
 """Fruits are taken a quarter of their height below the top: at half height the fingers, barely
 wider than a fruit, push it away (off the lid at obst_level 2) before they close."""
+MIN_FINGER_DEPTH = 0.02
+"""...but never shallower than this: the fingertip pads' centres sit 12.5 mm above the tool point
+and the grasp takes only what lies between them, so a small fruit taken a quarter of its height
+down slips below that line as the fingers squeeze it, and the fingers close on nothing."""
 
 
 def pick_fruit(hand: Hand, fruit: str) -> None:
@@ -27,7 +32,10 @@ def pick_fruit(hand: Hand, fruit: str) -> None:
     x, y, _ = api.get_obj_pos(fruit)
     size = api.get_obj_size(fruit)
     across_y = size[0] > 1.15 * size[1]
-    grasp_z = hand.top(fruit) - FRUIT_DEPTH * hand.height(fruit)
+    depth = FRUIT_DEPTH * hand.height(fruit)
+    if not hand.suction:
+        depth = max(depth, MIN_FINGER_DEPTH)
+    grasp_z = hand.top(fruit) - depth
     hand.move_to_position([x, y, grasp_z], angle=0.0 if across_y else math.pi / 2)
     hand.take()
 
@@ -55,7 +63,9 @@ def close_lid(hand: Hand, task: HingeTask) -> None:
 def solve_hinge(hand: Hand, task: HingeTask) -> None:
     api = hand.api
     if task.fruit_on_lid is not None:
-        hand.clear_to_floor(task.fruit_on_lid, depth_fraction=FRUIT_DEPTH)
+        spot = free_spot(api, task.fruit_on_lid)
+        pick_fruit(hand, task.fruit_on_lid)
+        hand.place(task.fruit_on_lid, spot, hand.top("floor"))
     if task.lid_starts_closed:
         open_lid(hand, task)
     size = api.get_obj_size(task.body)
