@@ -1,9 +1,12 @@
+import ctypes
 import json
+import multiprocessing
 import os
 import signal
 import subprocess
 import sys
 import time
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import pytest
@@ -11,7 +14,7 @@ import pytest
 from nesycr.bench.jobs import EpisodeJob
 from nesycr.bench.report import load_run, write_report
 from nesycr.bench.results import ResultLog, read_results
-from nesycr.bench.runner import run_bench
+from nesycr.bench.runner import die_with_parent, run_bench
 from nesycr.errors import BenchError
 from nesycr.vocabulary import Cell
 
@@ -127,3 +130,19 @@ def test_a_hung_episode_is_stopped_and_recorded(tmp_path, workers):
     hung = [r for r in results if r.episode_id == 0]
     assert len(hung) == 2 and all(r.errors[0].kind == "EpisodeTimeout" for r in hung)
     assert all(not r.errors for r in results if r.episode_id == 1)
+
+
+def _death_signal():
+    libc = ctypes.CDLL(None, use_errno=True)
+    value = ctypes.c_int(0)
+    libc.prctl(2, ctypes.byref(value), 0, 0, 0)  # PR_GET_PDEATHSIG
+    return value.value
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="the parent-death signal is Linux's prctl")
+def test_pool_workers_are_killed_by_the_kernel_when_the_run_dies():
+    context = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(1, mp_context=context, initializer=die_with_parent, initargs=(os.getpid(),)) as pool:
+        assert pool.submit(_death_signal).result() == signal.SIGKILL
+    with ProcessPoolExecutor(1, mp_context=context) as plain:
+        assert plain.submit(_death_signal).result() == 0

@@ -8,9 +8,12 @@ the broken pool, its episode retried once alone and then recorded as failed.
 
 from __future__ import annotations
 
+import ctypes
 import importlib
 import multiprocessing
+import os
 import signal
+import sys
 import time
 import traceback
 from collections import deque
@@ -91,6 +94,24 @@ def guarded_call(spec: str, job: EpisodeJob, timeout: float | None = None) -> Ep
         message = f"episode function returned {result.key} for {job.key}"
         return job.failure("episode", "BenchError", message)
     return result
+
+
+PR_SET_PDEATHSIG = 1
+"""Linux prctl option: the signal a process gets when its parent dies."""
+
+
+def die_with_parent(parent: int) -> None:
+    """A pool worker's initializer: end with the run, however the run ends.
+
+    A parent killed with SIGKILL cannot shut its pool down, and its workers would go on
+    simulating for nobody. On Linux the kernel sends them SIGKILL when the parent dies; the
+    check of the parent's pid covers a parent that died before the request was made.
+    """
+    if sys.platform.startswith("linux"):
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+    if os.getppid() != parent:
+        os._exit(1)
 
 
 def _settings(jobs: Sequence[EpisodeJob], function: str) -> dict[str, object]:
@@ -199,7 +220,9 @@ def _drain(
     """Run jobs from the queue until it is empty (or one job, when solo); return the jobs lost
     to a broken pool."""
     context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=size, mp_context=context) as pool:
+    with ProcessPoolExecutor(
+        max_workers=size, mp_context=context, initializer=die_with_parent, initargs=(os.getpid(),)
+    ) as pool:
         in_flight: dict[Future[EpisodeResult], EpisodeJob] = {}
         budget = 1 if solo else len(queue)
 
