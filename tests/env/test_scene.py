@@ -176,7 +176,9 @@ def test_scene_rng_is_seeded_by_episode_and_seed() -> None:
     assert first.rng().uniform(size=3).tolist() == again.rng().uniform(size=3).tolist()
     other = build_scene([first.tasks[0].config], 3, "gripper", seed=1, with_robot=False)
     assert other.rng().uniform(size=3).tolist() != first.rng().uniform(size=3).tolist()
-    assert [p.pos for p in other.placed] == [p.pos for p in first.placed], "layout does not depend on the seed"
+    assert [p.pos for p in again.placed] == [p.pos for p in first.placed]
+    # Seed 0 is the reference layout; another seed varies it (tests/env/test_variation.py).
+    assert [p.pos for p in other.placed] != [p.pos for p in first.placed]
 
 
 def test_build_scenario_takes_the_side_robot() -> None:
