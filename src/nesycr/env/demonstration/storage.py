@@ -24,6 +24,7 @@ A collection of demonstrations (`nesycr collect`, the bench's `--demo-dir`) keep
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import re
 import shutil
@@ -179,16 +180,7 @@ def save(demo: Demonstration, folder: Path | str) -> Path:
             embodiment_atom=demo.config.embodiment_atom,
             subtasks=list(demo.config.subtasks),
         ),
-        expert=_ExpertModel(
-            success=result.success,
-            subtask_results=list(result.subtask_results),
-            goal_label=list(result.goal_label),
-            goal_sequence=list(result.goal_sequence),
-            error=result.error,
-            sim_steps=result.sim_steps,
-            sim_seconds=result.sim_seconds,
-            wall_seconds=result.wall_seconds,
-        ),
+        expert=_ExpertModel.model_validate(dataclasses.asdict(result)),
         views=list(demo.views),
         keyframes=keyframes,
     )
@@ -229,16 +221,7 @@ def load(folder: Path | str) -> Demonstration:
         instruction=manifest.instruction,
         objects=tuple(manifest.objects),
         keyframes=keyframes,
-        result=ExpertResult(
-            success=expert.success,
-            subtask_results=tuple(expert.subtask_results),
-            goal_label=tuple(expert.goal_label),
-            goal_sequence=tuple(expert.goal_sequence),
-            error=expert.error,
-            sim_steps=expert.sim_steps,
-            sim_seconds=expert.sim_seconds,
-            wall_seconds=expert.wall_seconds,
-        ),
+        result=ExpertResult(**{k: tuple(v) if isinstance(v, list) else v for k, v in expert.model_dump().items()}),
         config=ScenarioSide(
             episode_id=config.episode_id,
             side=config.side,
