@@ -77,6 +77,21 @@ class ReasonerError(NesycrError):
     """A reasoner stage that could not produce a usable answer."""
 
 
+class OperatorRefused(ReasonerError):
+    """The code writer cannot realise one operator of the procedure with the primitives.
+
+    It names the operator, so the world-model stage can label the transition that taught it
+    again, or merge that transition into its neighbour, instead of refusing the whole program.
+    """
+
+    def __init__(self, operator: str, message: str, effects: tuple[str, ...] = ()) -> None:
+        self.operator = operator
+        self.reason = message
+        self.effects = effects
+        """The refused operator's effects as text, to tell it from others of the same name."""
+        super().__init__(message)
+
+
 class ReplayMissError(ReasonerError):
     """Replay mode met a request that is not in the cache."""
 

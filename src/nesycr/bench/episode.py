@@ -11,7 +11,8 @@ from __future__ import annotations
 import tempfile
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
+from functools import partial
 from pathlib import Path
 from typing import TypeVar
 
@@ -22,15 +23,20 @@ from nesycr.bench.timing import Stopwatch, TimedReasoner
 from nesycr.env.config import Side
 from nesycr.env.demonstration import Demonstration
 from nesycr.env.scenario import open_scenario
-from nesycr.errors import BenchError, NesycrError
+from nesycr.errors import BenchError, NesycrError, OperatorRefused
 from nesycr.methods.registry import make_method
 from nesycr.methods.specification import TaskSpecification
 from nesycr.methods.synthesis import Program
+from nesycr.methods.world_model import Refusal
 from nesycr.policy import Limits, PolicyOutcome
+from nesycr.reasoning.protocol import Reasoner
 from nesycr.reasoning.registry import make_reasoner
 from nesycr.symbolic.atoms import State
 
 T = TypeVar("T")
+
+REFUSAL_ROUNDS = 3
+"""How many refused operators one episode sends back to the world model before synthesis fails."""
 
 
 @dataclass
@@ -53,12 +59,42 @@ class EpisodeRun:
         try:
             return step()
         except NesycrError as exc:
-            self.errors.append(ErrorRecord(stage=stage, kind=type(exc).__name__, message=str(exc)))
+            self.fail(stage, exc)
             return None
+
+    def fail(self, stage: str, exc: NesycrError) -> None:
+        """Record `exc` as the failure of `stage`."""
+        self.errors.append(ErrorRecord(stage=stage, kind=type(exc).__name__, message=str(exc)))
 
     def note(self, stage: str, kind: str, message: str) -> None:
         """A stage that produced its value but fell short (the expert's failure, a program that failed)."""
         self.errors.append(ErrorRecord(stage=stage, kind=kind, message=message))
+
+
+def _specify_and_synthesise(
+    run: EpisodeRun, specify: Callable[[tuple[Refusal, ...]], TaskSpecification], reasoner: Reasoner
+) -> tuple[TaskSpecification | None, Program | None]:
+    """Specify, then synthesise; an operator the code writer refuses goes back to the world model.
+
+    Each refusal is added to what the method is told, and the method is asked again, up to
+    `REFUSAL_ROUNDS` times; the refusal of an operator already sent back is the stage's failure.
+    """
+    refusals: tuple[Refusal, ...] = ()
+    while True:
+        specification = run.attempt("specify", partial(specify, refusals))
+        if specification is None:
+            return None, None
+        try:
+            return specification, stages.synthesise_program(specification, reasoner)
+        except OperatorRefused as exc:
+            refusal = Refusal(exc.operator, exc.reason, exc.effects)
+            if refusal in refusals or len(refusals) >= REFUSAL_ROUNDS:
+                run.fail("synthesis", exc)
+                return specification, None
+            refusals = (*refusals, refusal)
+        except NesycrError as exc:
+            run.fail("synthesis", exc)
+            return specification, None
 
 
 def execute_episode(job: EpisodeJob, *, limits: Limits | None = None, render: bool = False) -> EpisodeRun:
@@ -101,16 +137,13 @@ def _execute_episode(job: EpisodeJob, limits: Limits | None, render: bool, scrat
         names = stages.object_aliases(job, demo, run.target_objects)
         target_state = run.target_state
 
-        def specify() -> TaskSpecification:
+        def specify(refusals: tuple[Refusal, ...]) -> TaskSpecification:
             method = make_method(job.method, reasoner=reasoner)
             views = before if with_images else {}
             problem = stages.transfer_problem(job, demo, target_state, run.target_objects, views, names)
-            return stages.specify(method, problem, clock)
+            return stages.specify(method, replace(problem, refusals=refusals), clock)
 
-        run.specification = run.attempt("specify", specify)
-    if reasoner is not None and run.specification is not None:
-        specification = run.specification
-        run.program = run.attempt("synthesis", lambda: stages.synthesise_program(specification, reasoner))
+        run.specification, run.program = _specify_and_synthesise(run, specify, reasoner)
 
     if run.program is not None:
         with clock.measure("simulation"):

@@ -8,10 +8,18 @@ thresholds of `nesycr.env.rules` (so the observer and the success checks agree):
   handle, as (GripperHolding x)/(VacuumAttached x);
 * surrounding, only while open and nothing is held: the first (sorted) object passing the
   in-hand test, not the floor, a handle or a container body, as (GripperSurrounding x)/(VacuumAligned x);
-* (Open x)/(Closed x) for the lid and drawers, by `rules.is_open` / `rules.is_closed`;
-* (InsideOf a c): AABB inside the container's padded AABB, the smallest container wins;
+* (Open x)/(Closed x) for the lid and drawers, by `rules.is_open` / `rules.is_closed`, with
+  hysteresis: between the two thresholds a part keeps what the previous reading said (a lid
+  that left Closed but never reached Open is still closed, not "neither"), and with no
+  previous reading it is neither;
+* (InsideOf a c): AABB inside the container's padded AABB, the smallest container wins; only
+  a receptacle (box, tray, hinged body, drawer, cabinet, table) contains, and a jointed part is
+  inside nothing, so a bishop that toppled against a knight is not "inside" it, nor a handle
+  swung low over a fruit;
 * (OnTopOf a s) for objects inside nothing, (OverOf w o) for a welded object that is
-  neither inside nor on anything; relations within one articulated assembly are not observed;
+  neither inside nor on anything; relations within one articulated assembly are not observed,
+  and a jointed part (lid, drawer, handle) rests on nothing: its joint carries it, so a handle
+  swung over a fruit is not "on top of" the fruit;
 * (OnTopOf top_drawer bottom_drawer_handle) while the top drawer overhangs the bottom handle;
 * the embodiment atom (FingerGripper)/(VacuumSuction) when asked for.
 """
@@ -34,6 +42,7 @@ from nesycr.env.rules import (
     is_open,
 )
 from nesycr.symbolic import Atom
+from nesycr.symbolic.atoms import State
 
 ARTICULATED = (ObjectKind.HINGE_LID, ObjectKind.DRAWER)
 NOT_SURROUNDED = (
@@ -43,6 +52,17 @@ NOT_SURROUNDED = (
     ObjectKind.HINGE_BODY,
     ObjectKind.DRAWER_BODY,
 )
+RECEPTACLES = (
+    ObjectKind.FLOOR,
+    ObjectKind.TOY_BOX,
+    ObjectKind.CHESS_BOX,
+    ObjectKind.HINGE_BODY,
+    ObjectKind.DRAWER,
+    ObjectKind.DRAWER_BODY,
+)
+"""The kinds that hold things in them: the only second arguments of InsideOf."""
+JOINTED = (ObjectKind.HINGE_LID, ObjectKind.DRAWER, ObjectKind.HINGE_HANDLE, ObjectKind.DRAWER_HANDLE)
+"""Parts their joint carries: never the first argument of OnTopOf."""
 _NO_PAD = (0.0, 0.0, 0.0)
 
 
@@ -65,16 +85,14 @@ def _effector_atoms(world: WorldView) -> set[Atom]:
         return atoms
     if not closed:
         around = sorted(
-            n
-            for n in world.object_names
-            if world.scene_object(n).kind not in NOT_SURROUNDED and world.in_hand(n)
+            n for n in world.object_names if world.scene_object(n).kind not in NOT_SURROUNDED and world.in_hand(n)
         )
         if around:
             atoms.add(Atom("VacuumAligned" if vacuum else "GripperSurrounding", (around[0],)))
     return atoms
 
 
-def _joint_atoms(world: WorldView, objects: dict[str, SceneObject]) -> set[Atom]:
+def _joint_atoms(world: WorldView, objects: dict[str, SceneObject], previous: State | None) -> set[Atom]:
     atoms: set[Atom] = set()
     for name, obj in objects.items():
         if obj.kind not in ARTICULATED:
@@ -84,6 +102,8 @@ def _joint_atoms(world: WorldView, objects: dict[str, SceneObject]) -> set[Atom]
             atoms.add(Atom("Closed", (name,)))
         elif is_open(q, rng):
             atoms.add(Atom("Open", (name,)))
+        elif previous is not None:
+            atoms.update(a for a in (Atom("Closed", (name,)), Atom("Open", (name,))) if a in previous)
     return atoms
 
 
@@ -91,11 +111,11 @@ def _inside_of(objects: dict[str, SceneObject], boxes: dict[str, np.ndarray]) ->
     """Each object's smallest container, by unpadded volume (ties: first in scene order)."""
     found: dict[str, str] = {}
     for a, obj_a in objects.items():
-        if obj_a.kind is ObjectKind.FLOOR:
+        if obj_a.kind is ObjectKind.FLOOR or obj_a.kind in JOINTED:
             continue
         best: tuple[float, str] | None = None
         for c, obj_c in objects.items():
-            if c == a or _same_group(obj_a, obj_c):
+            if c == a or obj_c.kind not in RECEPTACLES or _same_group(obj_a, obj_c):
                 continue
             if inside_aabb(boxes[a], boxes[c], obj_c.kind):
                 v = volume(boxes[c])
@@ -129,9 +149,7 @@ def _on_top_of(a: str, objects: dict[str, SceneObject], boxes: dict[str, np.ndar
         return []
     ranked.sort(reverse=True)
     best_top = ranked[0][0]
-    return [
-        s for top, _, _, s in ranked if best_top - top <= 1e-5 and not _same_group(objects[a], objects[s])
-    ]
+    return [s for top, _, _, s in ranked if best_top - top <= 1e-5 and not _same_group(objects[a], objects[s])]
 
 
 def _over_of(w: str, objects: dict[str, SceneObject], boxes: dict[str, np.ndarray]) -> str | None:
@@ -150,17 +168,17 @@ def _over_of(w: str, objects: dict[str, SceneObject], boxes: dict[str, np.ndarra
     return best[1] if best else None
 
 
-def observe(world: WorldView, *, embodiment_atom: bool) -> frozenset[Atom]:
-    """The symbolic state of the world now (a frozenset of ground atoms)."""
+def observe(world: WorldView, *, embodiment_atom: bool, previous: State | None = None) -> State:
+    """The symbolic state of the world now; `previous` is the last reading, for the joints' hysteresis."""
     objects = {n: world.scene_object(n) for n in world.object_names}
     boxes = {n: world.aabb(n) for n in objects}
     atoms = _effector_atoms(world)
-    atoms |= _joint_atoms(world, objects)
+    atoms |= _joint_atoms(world, objects, previous)
     containers = _inside_of(objects, boxes)
     atoms |= {Atom("InsideOf", (a, c)) for a, c in containers.items()}
     supported: set[str] = set()
     for a, obj in objects.items():
-        if obj.kind is ObjectKind.FLOOR or a in containers:
+        if obj.kind is ObjectKind.FLOOR or obj.kind in JOINTED or a in containers:
             continue
         for s in _on_top_of(a, objects, boxes):
             atoms.add(Atom("OnTopOf", (a, s)))

@@ -36,6 +36,7 @@ class NeSyCR:
             self.predicates,
             images=problem.demo_images,
             max_tries=self.max_tries,
+            refusals=problem.refusals,
         )
 
     def counterfactual_state(self, problem: TransferProblem) -> State:
@@ -77,4 +78,5 @@ class NeSyCR:
             converged=result.converged,
             method=self.name,
             demonstrated=model.operators,
+            model_repairs=tuple(str(r) for r in model.repairs),
         )

@@ -31,4 +31,5 @@ class NoAdaptation(NeSyCR):
             converged=check.success,
             method=self.name,
             demonstrated=model.operators,
+            model_repairs=tuple(str(r) for r in model.repairs),
         )

@@ -14,6 +14,7 @@ from typing import Protocol, runtime_checkable
 
 from nesycr.embodiment import Embodiment
 from nesycr.methods.specification import TaskSpecification
+from nesycr.methods.world_model import Refusal
 from nesycr.reasoning.protocol import Image
 from nesycr.symbolic.atoms import State
 
@@ -33,6 +34,8 @@ class TransferProblem:
     demo_images: Sequence[Sequence[Image]] = ()
     """Per demonstration keyframe, its views."""
     target_images: tuple[Image, ...] = ()
+    refusals: tuple[Refusal, ...] = ()
+    """Operators the code writer refused on an earlier try at this problem, for the world model to mend."""
 
 
 @runtime_checkable

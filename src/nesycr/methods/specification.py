@@ -40,6 +40,8 @@ class TaskSpecification:
     method: str = ""
     demonstrated: tuple[Operator, ...] = ()
     """The procedure of the demonstration's world model, before adaptation: what `procedure` changed."""
+    model_repairs: tuple[str, ...] = ()
+    """How the world model was mended after the code writer refused an operator, one line each."""
 
     def to_json(self) -> str:
         return _SpecModel.from_spec(self).model_dump_json(indent=2)
@@ -141,6 +143,7 @@ class _SpecModel(_Strict):
     budget_used: int
     converged: bool
     demonstrated: list[_OperatorModel] = []
+    model_repairs: list[str] = []
 
     @classmethod
     def from_spec(cls, spec: TaskSpecification) -> _SpecModel:
@@ -156,6 +159,7 @@ class _SpecModel(_Strict):
             budget_used=spec.budget_used,
             converged=spec.converged,
             demonstrated=[_OperatorModel.of(op) for op in spec.demonstrated],
+            model_repairs=list(spec.model_repairs),
         )
 
     def to_spec(self, source: str) -> TaskSpecification:
@@ -175,4 +179,5 @@ class _SpecModel(_Strict):
             converged=self.converged,
             method=self.method,
             demonstrated=tuple(op.to_operator(source) for op in self.demonstrated),
+            model_repairs=tuple(self.model_repairs),
         )

@@ -8,6 +8,13 @@ transition the reasoner names one operator; the symbolic tool checks that its
 preconditions hold in s(t-1) and that its effects turn s(t-1) into s(t) on every atom
 they touch. A failed check goes back to the reasoner with the mismatch, up to
 `max_tries` answers per transition; then construction fails with `ReasonerError`.
+
+A world model can be rebuilt with `refusals`: operators the code writer could not realise
+(a side effect of the demonstration taught as an action, a lid that only sagged). Each
+transition labelled with a refused operator is asked again with the refusal, for an operator
+of the robot's own action; when no other reading verifies, the transition is merged into its
+neighbour (its state is dropped, so the change joins the next action). Each repair is kept
+in `SymbolicWorldModel.repairs` with its reason.
 """
 
 from __future__ import annotations
@@ -40,6 +47,36 @@ class LabelAttempt:
 
 
 @dataclass(frozen=True)
+class Refusal:
+    """The code writer could not realise `operator`, for `reason`."""
+
+    operator: str
+    reason: str
+    effects: tuple[str, ...] = ()
+    """The refused operator's effects as text; empty: every operator of that name."""
+
+    def matches(self, op: Operator) -> bool:
+        return op.name == self.operator and (not self.effects or self.effects == tuple(map(str, op.effects)))
+
+
+@dataclass(frozen=True)
+class ModelRepair:
+    """What the world model changed after a refusal: "relabelled" or "merged", and why."""
+
+    kind: str
+    keyframe: int
+    """The recorded keyframe that ends the repaired transition."""
+    refused: str
+    replacement: str
+    """The operator that now stands for the step; empty after a merge, whose step is labelled afresh."""
+    reason: str
+
+    def __str__(self) -> str:
+        into = f" as {self.replacement}" if self.replacement else " into its neighbour"
+        return f"keyframe {self.keyframe}: {self.refused} {self.kind}{into} ({self.reason})"
+
+
+@dataclass(frozen=True)
 class SymbolicWorldModel:
     """States s0..sT, one verified operator per transition, and the goal."""
 
@@ -53,6 +90,7 @@ class SymbolicWorldModel:
     default_goal: tuple[Literal, ...]
     trace: tuple[LabelAttempt, ...]
     predicates: PredicateSet = DEFAULT_PREDICATES
+    repairs: tuple[ModelRepair, ...] = ()
 
     @property
     def reasks(self) -> int:
@@ -94,6 +132,74 @@ def check_transition(before: State, after: State, op: Operator, predicates: Pred
     return None
 
 
+class _Labeller:
+    """Labels one transition at a time, re-asking with the symbolic check's verdict."""
+
+    def __init__(
+        self,
+        instruction: str,
+        objects: Sequence[str],
+        reasoner: Reasoner,
+        predicates: PredicateSet,
+        images: Sequence[Sequence[Image]],
+        max_tries: int,
+    ) -> None:
+        self.instruction = instruction
+        self.objects = tuple(objects)
+        self.reasoner = reasoner
+        self.predicates = predicates
+        self.images = images
+        self.max_tries = max_tries
+        self.typing = Typing(objects=frozenset(objects))
+        self.trace: list[LabelAttempt] = []
+
+    def label(
+        self, t: int, states: Sequence[State], keyframes: Sequence[int], refused: tuple[Operator, ...] = ()
+    ) -> Operator:
+        before, after = states[t - 1], states[t]
+        images = self.images
+        views = (*images[keyframes[t - 1]], *images[keyframes[t]]) if len(images) > keyframes[t] else ()
+        feedback = (
+            "; ".join(f"the code writer could not realise {op.name}" for op in refused)
+            + ": name the robot's own action in this step, leaving out what merely settled or was brushed"
+            if refused
+            else ""
+        )
+        for attempt in range(1, self.max_tries + 1):
+            request = TransitionRequest(
+                index=t,
+                instruction=self.instruction,
+                objects=self.objects,
+                predicates=self.predicates,
+                before=before,
+                after=after,
+                images=views,
+                feedback=feedback,
+                demonstration=tuple(states),
+                refused=refused,
+            )
+            try:
+                op = self.reasoner.label_transition(request)
+            except UNRECOVERABLE:
+                raise
+            except ReasonerError as exc:
+                self.trace.append(LabelAttempt(t, attempt, None, f"reasoner error: {exc}"))
+                feedback = f"the previous answer could not be used: {exc}"
+                continue
+            problem = check_transition(before, after, op, self.predicates, self.typing)
+            if problem is None and any(op.effects == old.effects for old in refused):
+                problem = f"{op.name} has the effects of an operator the code writer refused"
+            if problem is None:
+                self.trace.append(LabelAttempt(t, attempt, op, "verified"))
+                return op
+            self.trace.append(LabelAttempt(t, attempt, op, problem))
+            feedback = problem
+        raise ReasonerError(
+            f"transition {t} (keyframe {keyframes[t - 1]} -> {keyframes[t]}) could not be labelled in "
+            f"{self.max_tries} tries; last problem: {self.trace[-1].verdict}"
+        )
+
+
 def build_world_model(
     states: Sequence[State],
     objects: Sequence[str],
@@ -102,6 +208,7 @@ def build_world_model(
     predicates: PredicateSet = DEFAULT_PREDICATES,
     images: Sequence[Sequence[Image]] = (),
     max_tries: int = 3,
+    refusals: Sequence[Refusal] = (),
 ) -> SymbolicWorldModel:
     """Label and verify every transition of a demonstration; `images[i]` are keyframe i's views."""
     if max_tries < 1:
@@ -110,62 +217,58 @@ def build_world_model(
         raise ReasonerError("the demonstration has no states; record at least the reset keyframe")
     for state in states:
         predicates.check_all(state)
-    kept, keyframes = merge_unchanged(states)
-    typing = Typing(objects=frozenset(objects))
+    kept_states, kept_keyframes = merge_unchanged(states)
+    kept, keyframes = list(kept_states), list(kept_keyframes)
+    labeller = _Labeller(instruction, objects, reasoner, predicates, images, max_tries)
     operators: list[Operator] = []
-    trace: list[LabelAttempt] = []
-    for t in range(1, len(kept)):
-        before, after = kept[t - 1], kept[t]
-        views = (*images[keyframes[t - 1]], *images[keyframes[t]]) if len(images) > keyframes[t] else ()
-        feedback = ""
-        accepted: Operator | None = None
-        for attempt in range(1, max_tries + 1):
-            request = TransitionRequest(
-                index=t,
-                instruction=instruction,
-                objects=tuple(objects),
-                predicates=predicates,
-                before=before,
-                after=after,
-                images=views,
-                feedback=feedback,
-                demonstration=kept,
-            )
-            try:
-                op = reasoner.label_transition(request)
-            except UNRECOVERABLE:
-                raise
-            except ReasonerError as exc:
-                trace.append(LabelAttempt(t, attempt, None, f"reasoner error: {exc}"))
-                feedback = f"the previous answer could not be used: {exc}"
-                continue
-            problem = check_transition(before, after, op, predicates, typing)
-            if problem is None:
-                trace.append(LabelAttempt(t, attempt, op, "verified"))
-                accepted = op
-                break
-            trace.append(LabelAttempt(t, attempt, op, problem))
-            feedback = problem
-        if accepted is None:
+    repairs: list[ModelRepair] = []
+    t = 1
+    while t < len(kept):
+        op = labeller.label(t, kept, keyframes)
+        refusal = next((r for r in refusals if r.matches(op)), None)
+        if refusal is None:
+            operators.append(op)
+            t += 1
+            continue
+        try:
+            again = labeller.label(t, kept, keyframes, refused=(op,))
+        except UNRECOVERABLE:
+            raise
+        except ReasonerError as exc:
+            why = str(exc)
+        else:
+            repairs.append(ModelRepair("relabelled", keyframes[t], op.name, again.name, refusal.reason))
+            operators.append(again)
+            t += 1
+            continue
+        if len(kept) < 3:
             raise ReasonerError(
-                f"transition {t} (keyframe {keyframes[t - 1]} -> {keyframes[t]}) could not be labelled in "
-                f"{max_tries} tries; last problem: {trace[-1].verdict}"
+                f"operator {op.name} was refused by the code writer ({refusal.reason}) and its transition has "
+                "no neighbour to merge into"
             )
-        operators.append(accepted)
+        # Into the next step, or, for the last one, into the step before it.
+        drop = t if t + 1 < len(kept) else t - 1
+        if drop == t - 1:
+            operators.pop()
+            t -= 1
+        reason = f"{refusal.reason}; no other reading: {why}"
+        repairs.append(ModelRepair("merged", keyframes[drop], op.name, "", reason))
+        del kept[drop], keyframes[drop]
     fallback = default_goal(kept, operators)
     proposed = reasoner.propose_goal(
-        GoalRequest(instruction, tuple(objects), predicates, kept, tuple(operators), fallback)
+        GoalRequest(instruction, tuple(objects), predicates, tuple(kept), tuple(operators), fallback)
     )
     goal = fallback if proposed is None else tuple(proposed)
     predicates.check_all(goal)
     return SymbolicWorldModel(
         instruction=instruction,
         objects=tuple(objects),
-        states=kept,
-        keyframes=keyframes,
+        states=tuple(kept),
+        keyframes=tuple(keyframes),
         operators=tuple(operators),
         goal=goal,
         default_goal=fallback,
-        trace=tuple(trace),
+        trace=tuple(labeller.trace),
         predicates=predicates,
+        repairs=tuple(repairs),
     )

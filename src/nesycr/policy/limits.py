@@ -31,8 +31,10 @@ class Limits:
     """How much of each API call's duration is added to the wall-clock deadline."""
     memory_mb: int = 512
     """Address-space limit of the child process (RLIMIT_AS), interpreter included (about 15 MB)."""
-    max_api_calls: int = 1000
-    """API calls beyond this many stop the run."""
+    max_api_calls: int = 5000
+    """API calls beyond this many stop the run. Perception counts too, and a program that reads
+    every object's box before each drop makes some fifty calls a drop: the limit stops a runaway
+    loop, not a careful program."""
     max_output_bytes: int = 65536
     """Bytes the program may print (UTF-8); printing more stops the run."""
 

@@ -43,6 +43,10 @@ class TransitionRequest:
     """Why the previous answer for this transition was refused; empty on the first try."""
     demonstration: tuple[State, ...] = ()
     """Every (change-bearing) state of the demonstration in order, for context; may be empty."""
+    refused: tuple[Operator, ...] = ()
+    """Operators named for this transition before that the code writer could not realise: answer
+    with one that the robot's own action brings about (leave out what merely settled or was
+    brushed), or fail when the step shows no action of the robot at all."""
 
     @property
     def added(self) -> frozenset[Atom]:

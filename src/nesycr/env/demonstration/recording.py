@@ -57,7 +57,11 @@ class KeyframeRecorder:
                 action=action,
                 sim_step=world.step_count,
                 objects=objects,
-                state=observe(world, embodiment_atom=self.embodiment_atom),
+                state=observe(
+                    world,
+                    embodiment_atom=self.embodiment_atom,
+                    previous=self.keyframes[-1].state if self.keyframes else None,
+                ),
                 images=images,
             )
         )

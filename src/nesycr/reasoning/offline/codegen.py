@@ -21,7 +21,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from nesycr.embodiment import Embodiment
-from nesycr.errors import ReasonerError
+from nesycr.errors import OperatorRefused, ReasonerError
 from nesycr.reasoning.offline import effects as read
 from nesycr.reasoning.offline.codegen_helpers import (
     ENGAGE_CALL,
@@ -65,7 +65,10 @@ class _Writer:
         for index, op in enumerate(self.procedure):
             body.append("")
             body.append(f"# {index + 1}. {op.name}")
-            body.extend(self._operator(index, op))
+            try:
+                body.extend(self._operator(index, op))
+            except ReasonerError as exc:
+                raise OperatorRefused(op.name, str(exc), tuple(map(str, op.effects))) from exc
         header = [f"# Policy for the {self.embodiment.value} robot, written by the offline code writer."]
         header += [f"# Instruction: {line}" for line in self.request.instruction.strip().splitlines()]
         if not self.procedure:
@@ -321,8 +324,9 @@ class _Writer:
         if kind == "InsideOf":
             slot = self.tool.slots.get(goal, 0)
             self.tool.slots[goal] = slot + 1
-            self.used.add("drop_position")
-            step.lines.append(f'move_to_position(drop_position("{obj}", "{goal}", {slot}))')
+            self.used.add("drop_pose")
+            step.lines.append(f'pose = drop_pose("{obj}", "{goal}", {slot})')
+            step.lines.append("move_to_position(pose[0], angle=pose[1])")
         else:
             if not self.tool.lifted:
                 # Set down near where it was picked, a move is nearly vertical and would not rise first.

@@ -31,23 +31,57 @@ def is_table(name):
     box = get_obj_bbox(name)
     return box[1][0] - box[0][0] > 0.5 and box[1][1] - box[0][1] > 0.5
 ''',
-    "drop_position": '''
-def drop_position(obj, container, slot):
-    """Over the container, half obj's width from its middle toward one corner (at most a quarter of
-    the container, and 1 cm inside its walls), the tool an object's height plus 3 cm above the rim
-    so whatever holds obj clears the walls; one height more for each full round of the corners."""
+    "open_part": '''
+def open_part(container, obj):
+    """The container's footprint less every side covered by something that rises above its rim:
+    behind an open drawer's front the cabinet, the drawer above and its handle overhang it, and
+    an object dropped under them lands on the rim or drags them along."""
+    box = get_obj_bbox(container)
+    low = [box[0][0], box[0][1]]
+    high = [box[1][0], box[1][1]]
+    covers = []
+    for name in get_obj_names():
+        if name == container or name == obj or is_table(name):
+            continue
+        other = get_obj_bbox(name)
+        if other[1][2] > box[1][2] + 0.002:
+            covers.append(other)
+    changed = True
+    while changed:
+        changed = False
+        for other in covers:
+            if other[1][0] <= low[0] or other[1][1] <= low[1] or other[0][0] >= high[0] or other[0][1] >= high[1]:
+                continue
+            for axis in range(2):
+                if other[0][axis] <= low[axis] < other[1][axis] < high[axis]:
+                    low[axis] = other[1][axis]
+                    changed = True
+                elif low[axis] < other[0][axis] < high[axis] <= other[1][axis]:
+                    high[axis] = other[0][axis]
+                    changed = True
+    return [low, high]
+''',
+    "drop_pose": '''
+def drop_pose(obj, container, slot):
+    """Where and at what yaw to let obj go over a container. Over its open part, half obj's width
+    from the middle toward one corner (at most a quarter of the part, 1 cm inside its edges), the
+    tool an object's height plus 3 cm above the rim so whatever holds obj clears the walls, one
+    height more for each full round of the corners; the hand's long side along the part's long
+    side, so the fingers clear whatever bounds a narrow opening (yaw 0 when it is about square)."""
     box = get_obj_bbox(container)
     size = get_obj_size(obj)
+    height = box[1][2] + 0.03 + size[2] * (1 + slot // 4)
     if is_table(container):
-        target = get_empty_floor_xy(obj)
-    else:
-        signs = [[-1, -1], [-1, 1], [1, -1], [1, 1]][slot % 4]
-        target = []
-        for axis in range(2):
-            span = box[1][axis] - box[0][axis]
-            offset = max(0.0, min(span / 4, size[axis] / 2, (span - size[axis]) / 2 - 0.01))
-            target.append((box[0][axis] + box[1][axis]) / 2 + signs[axis] * offset)
-    return [target[0], target[1], box[1][2] + 0.03 + size[2] * (1 + slot // 4)]
+        return [get_empty_floor_xy(obj) + [height], 0.0]
+    part = open_part(container, obj)
+    signs = [[-1, -1], [-1, 1], [1, -1], [1, 1]][slot % 4]
+    target = []
+    for axis in range(2):
+        span = part[1][axis] - part[0][axis]
+        offset = max(0.0, min(span / 4, size[axis] / 2, (span - size[axis]) / 2 - 0.01))
+        target.append((part[0][axis] + part[1][axis]) / 2 + signs[axis] * offset)
+    long_x = part[1][0] - part[0][0] > 1.2 * (part[1][1] - part[0][1])
+    return [[target[0], target[1], height], 1.5707963267948966 if long_x else 0.0]
 ''',
     "place_position": '''
 def place_position(obj, support):
@@ -183,7 +217,8 @@ def slide_travel(drawer, handle):
 HELPERS: Mapping[str, tuple[str, ...]] = MappingProxyType(
     {
         "is_table": (),
-        "drop_position": ("is_table",),
+        "open_part": ("is_table",),
+        "drop_pose": ("is_table", "open_part"),
         "place_position": ("is_table",),
         "toward": (),
         "distance_along": (),

@@ -81,8 +81,28 @@ def _left_behind(atom: Atom, changed: frozenset[Atom]) -> bool:
     Going to the next object ends the alignment with the last one as a side effect; that
     last object is not a prerequisite of the move, so it is deleted but not required.
     """
-    return atom.predicate in NEAR and not any(
-        other != atom and atom.args[0] in other.args for other in changed
+    return atom.predicate in NEAR and not any(other != atom and atom.args[0] in other.args for other in changed)
+
+
+def own_changes(before: State, after: State, roles: Roles) -> State:
+    """The atoms of before -> after that the robot's own action changed.
+
+    Those are the end effector's atoms, every relation of an object the tool holds or
+    encloses before or after the step, and the openness of a lid or drawer while the tool
+    holds a handle. The rest (a fruit that rolled, a lid that sagged or was knocked) settled
+    or was brushed: a side effect.
+    """
+    changed = (after - before) | (before - after)
+    effector = {a for a in before | after if a.predicate in NEAR | HOLD}
+    subjects = {a.args[0] for a in effector}
+    on_handle = bool(subjects & roles.handle)
+    return frozenset(
+        atom
+        for atom in changed
+        if not atom.args
+        or atom.predicate in NEAR | HOLD | STATUS
+        or subjects & set(atom.args)
+        or (on_handle and atom.predicate in OPENNESS)
     )
 
 
@@ -91,22 +111,27 @@ def label(
     after: State,
     roles: Roles,
     demonstration: Sequence[State] = (),
+    *,
+    own_action_only: bool = False,
 ) -> Operator:
+    """The operator for before -> after; with `own_action_only`, side effects are left out of it."""
+    if own_action_only:
+        own = own_changes(before, after, roles)
+        after = (after & before) | (after & own) | ((before - after) - own)
     added, removed = after - before, before - after
     if not added and not removed:
         raise ReasonerError(
-            "the transition changes no atom, so no operator can describe it (effects may never be empty); "
+            "the transition changes no atom the robot's action brings about, so no operator can describe "
+            "it (effects may never be empty); merge it with its neighbour"
+            if own_action_only
+            else "the transition changes no atom, so no operator can describe it (effects may never be empty); "
             "drop no-change keyframes before labelling"
         )
     involved = {x for a in added | removed for x in a.args}
     pre: set[Condition] = {Literal(a) for a in removed if not _left_behind(a, added | removed)}
     pre.update(Literal(a, False) for a in added)
     for atom in before - removed:
-        if (
-            atom.predicate in STATUS
-            or atom.predicate in HOLD
-            or (atom.predicate in NEAR and atom.args[0] in involved)
-        ):
+        if atom.predicate in STATUS or atom.predicate in HOLD or (atom.predicate in NEAR and atom.args[0] in involved):
             pre.add(Literal(atom))
     if not any(a.predicate in NEAR for a in before):
         for atom in added:

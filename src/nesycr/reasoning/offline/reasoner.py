@@ -85,8 +85,13 @@ class OfflineReasoner:
                 facts = [*demo, request.before, request.after]
                 self._labelling_roles = (key, infer_roles(request.objects, facts, state_changes(demo)))
             roles = self._labelling_roles[1]
-            op = label(request.before, request.after, roles, demo)
+            op = label(request.before, request.after, roles, demo, own_action_only=bool(request.refused))
             request.predicates.check_all([*op.preconditions, *op.effects])
+            if any(op.effects == old.effects for old in request.refused):
+                raise ReasonerError(
+                    f"transition {request.index}: every change in it is the robot's own, so there is no "
+                    f"other reading than {op.name}, which the code writer refused"
+                )
         except ReasonerError:
             self._count("label_transition", started, failed=True)
             raise
@@ -136,7 +141,11 @@ class OfflineReasoner:
             raise ReasonerError(
                 f"offline code synthesis is not available: {CODEGEN_MODULE} could not be imported ({exc})"
             ) from exc
-        program: str = module.write_program(request)
+        try:
+            program: str = module.write_program(request)
+        except ReasonerError:
+            self._count("write_code", started, failed=True)
+            raise
         self._count("write_code", started)
         return program
 

@@ -1,0 +1,101 @@
+"""The world model mends what the code writer refuses: side effects taught as actions (#11).
+
+Each case is an artefact seen in recorded demonstrations: a lid knocked ajar while the arm
+went elsewhere, a fruit that rolled while another was grasped. Without the refusal loop
+each one became an operator the code writer refuses, and the whole program was lost.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from nesycr.embodiment import Embodiment
+from nesycr.errors import OperatorRefused
+from nesycr.methods.specification import TaskSpecification
+from nesycr.methods.synthesis import synthesise
+from nesycr.methods.world_model import Refusal, build_world_model
+from nesycr.reasoning.offline import OfflineReasoner
+from nesycr.symbolic.atoms import State
+from tests.methods.tabletop_demos import HINGE, HINGE_FACTS, Scene, atoms
+
+
+def _knocked_ajar() -> Scene:
+    """The lid is knocked from Closed to neither while the empty tool moves away (no action)."""
+    s = Scene(HINGE, [*HINGE_FACTS, "(Open hinge_lid)", "(OnTopOf apple floor)", "(OnTopOf orange floor)"])
+    s.put("apple", "hinge_body").turn("hinge_handle", "hinge_lid", "Closed")
+    s._step([], ["(Closed hinge_lid)"])
+    return s.clear("orange", "floor")
+
+
+def _rolled_while_grasping() -> Scene:
+    """The apple rolls off the floor onto the body while the orange is grasped: a side effect."""
+    s = Scene(HINGE, [*HINGE_FACTS, "(Open hinge_lid)", "(OnTopOf apple floor)", "(OnTopOf orange floor)"])
+    s._step(["(GripperSurrounding orange)"])
+    s._step(
+        ["(GripperClosed)", "(GripperHolding orange)", "(OnTopOf apple hinge_body)"],
+        ["(GripperOpen)", "(GripperSurrounding orange)", "(OnTopOf apple floor)"],
+    )
+    return s.carry("orange", "hinge_body").drop("orange", "hinge_body")
+
+
+def _spec(states: tuple[State, ...], objects: tuple[str, ...], refusals: tuple[Refusal, ...] = ()) -> TaskSpecification:
+    model = build_world_model(states, objects, "do the task", OfflineReasoner(), refusals=refusals)
+    return TaskSpecification(
+        instruction="do the task",
+        objects=objects,
+        embodiment=Embodiment.GRIPPER,
+        procedure=model.operators,
+        goal=model.goal,
+        model_repairs=tuple(str(r) for r in model.repairs),
+    )
+
+
+def _refusal(states: tuple[State, ...], objects: tuple[str, ...]) -> OperatorRefused:
+    with pytest.raises(OperatorRefused) as caught:
+        synthesise(_spec(states, objects), OfflineReasoner())
+    return caught.value
+
+
+def test_a_lid_knocked_ajar_is_refused_by_name_then_merged_away() -> None:
+    demo = _knocked_ajar()
+    states, objects = tuple(demo.states), demo.objects
+    refused = _refusal(states, objects)
+    assert refused.operator in str(refused)
+    model = build_world_model(
+        states, objects, "do the task", OfflineReasoner(), refusals=(Refusal(refused.operator, refused.reason),)
+    )
+    # The lone change has no action of its own: merged into the approach that follows, whose
+    # name the lid change then takes, so it is relabelled once more as the approach alone.
+    assert [r.kind for r in model.repairs] == ["merged", "relabelled"]
+    assert refused.operator not in {op.name for op in model.operators}
+    assert not any("hinge_lid" in a.args for op in model.operators[7:] for a in op.add | op.delete)
+    assert len(model.states) == len(model.operators) + 1
+    spec = _spec(states, objects, (Refusal(refused.operator, refused.reason),))
+    program = synthesise(spec, OfflineReasoner())
+    assert "close_gripper()" in program.source
+    assert spec.model_repairs and refused.operator in spec.model_repairs[0]
+
+
+def test_a_side_effect_beside_a_real_grasp_is_relabelled_without_it() -> None:
+    demo = _rolled_while_grasping()
+    states, objects = tuple(demo.states), demo.objects
+    plain = build_world_model(states, objects, "do the task", OfflineReasoner())
+    grasp = plain.operators[1]
+    assert atoms("(OnTopOf apple hinge_body)") <= grasp.add
+    model = build_world_model(
+        states, objects, "do the task", OfflineReasoner(), refusals=(Refusal(grasp.name, "pretend refusal"),)
+    )
+    assert [r.kind for r in model.repairs] == ["relabelled"]
+    relabelled = model.operators[1]
+    assert not any("apple" in a.args for a in relabelled.add | relabelled.delete)
+    assert atoms("(GripperHolding orange)") <= relabelled.add
+
+
+def test_refusals_of_operators_the_model_does_not_have_change_nothing() -> None:
+    demo = _rolled_while_grasping()
+    states, objects = tuple(demo.states), demo.objects
+    plain = build_world_model(states, objects, "do the task", OfflineReasoner())
+    again = build_world_model(
+        states, objects, "do the task", OfflineReasoner(), refusals=(Refusal("NoSuchOperator", "x"),)
+    )
+    assert again.operators == plain.operators and not again.repairs
