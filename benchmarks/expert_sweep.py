@@ -9,6 +9,10 @@ Usage (from the repository root):
 
     .venv/bin/python benchmarks/expert_sweep.py [--configs FOLDER [FOLDER ...]]
         [--limit N] [--workers N] [--json runs/expert_sweep.json]
+    .venv/bin/python benchmarks/expert_sweep.py --recorded RUN/demos [RUN/demos ...]
+
+With --recorded the expert is not run again: the demonstrations a `nesycr bench` run recorded
+(the source side of each of its episodes) are read back and reported the same way.
 
 With --workers above 1 the sides run in separate processes; wall time per side is then
 measured inside each worker, so the per-side figures stay comparable.
@@ -25,8 +29,9 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 from nesycr.env.config import ConfigFile, Side, load_config_dir
-from nesycr.env.demonstration import record_demonstration
+from nesycr.env.demonstration import is_saved, load, record_demonstration
 from nesycr.env.demonstration.cleanliness import side_effects
+from nesycr.vocabulary import Cell
 
 DEFAULT_CONFIGS = Path(__file__).resolve().parents[1] / ".." / "shared" / "benchmark" / "official-configs"
 
@@ -37,7 +42,14 @@ def main() -> None:
     parser.add_argument("--limit", type=int, default=None, help="episodes per file (default: all)")
     parser.add_argument("--workers", type=int, default=1, help="processes (default: 1)")
     parser.add_argument("--json", type=Path, default=None, help="also write every side's record here")
+    parser.add_argument("--recorded", type=Path, nargs="+", default=None, help="demonstration folders of bench runs")
     args = parser.parse_args()
+    if args.recorded is not None:
+        folders = sorted(f for root in args.recorded for f in root.glob("*/episode_*") if is_saved(f))
+        recorded: list[dict[str, object]] = []
+        _collect(map(_recorded_side, folders), recorded)
+        print(report(recorded, 0.0))
+        return
 
     sides = [
         (config, episode.episode_id, side)
@@ -92,6 +104,25 @@ def _run_side(side_key: tuple[ConfigFile, int, Side]) -> dict[str, object]:
     }
 
 
+def _recorded_side(folder: Path) -> dict[str, object]:
+    demo = load(folder)
+    result = demo.result
+    return {
+        "config": demo.config_name,
+        "density": Cell.parse(demo.config_name).density if demo.config_name else "?",
+        "episode": folder.name,
+        "side": "source",
+        "embodiment": demo.embodiment.value,
+        "success": result.success,
+        "subtasks": [list(r) for r in result.subtask_results],
+        "error": result.error,
+        "keyframes": len(demo.keyframes),
+        "side_effects": list(side_effects(demo)),
+        "wall_s": result.wall_seconds,
+        "sim_s": result.sim_seconds,
+    }
+
+
 def report(rows: list[dict[str, object]], total: float) -> str:
     groups: dict[str, list[dict[str, object]]] = defaultdict(list)
     for row in rows:
@@ -105,7 +136,8 @@ def report(rows: list[dict[str, object]], total: float) -> str:
         if part:
             lines.append(_line(density, part))
     lines.append(_line("all", rows))
-    lines.append(f"\nTotal wall time {total:.0f} s for {len(rows)} sides.")
+    if total:
+        lines.append(f"\nTotal wall time {total:.0f} s for {len(rows)} sides.")
     return "\n".join(lines)
 
 

@@ -6,7 +6,7 @@ outcome (success, and every subtask's outcome) is compared with the line of a fi
 of the unmoved scenarios. Usage (from the repository root):
 
     .venv/bin/nesycr bench --configs CONFIGS --seeds 0 --out runs/plain
-    .venv/bin/python benchmarks/margins.py --configs CONFIGS --against runs/plain [--limit N]
+    .venv/bin/python benchmarks/margins.py --configs CONFIGS --against runs/plain [--limit N] [--workers N]
 
 Prints the share of episodes whose outcome agrees, and lists those that flipped.
 """
@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 from nesycr.bench.episode import run_episode
@@ -56,22 +57,32 @@ def main() -> None:
     parser.add_argument("--against", type=Path, required=True, help="run folder of the unmoved scenarios")
     parser.add_argument("--nudge", type=float, default=1e-4)
     parser.add_argument("--limit", type=int, default=None, help="at most this many episodes")
+    parser.add_argument("--workers", type=int, default=1, help="processes (default: 1)")
     args = parser.parse_args()
     plain = {r.key: r for r in read_results(args.against / "results.jsonl")[0]}
-    scene.lay_out = nudged(args.nudge)
     jobs = [j for j in plan_jobs(load_configs(args.configs), seeds=sorted({r.seed for r in plain.values()}),
                                  method="nesycr") if j.key in plain][: args.limit]
     flipped = []
-    for index, job in enumerate(jobs, start=1):
-        moved = run_episode(job)
-        if outcome(moved) != outcome(plain[job.key]):
-            flipped.append(f"{job.key}: {outcome(plain[job.key])} -> {outcome(moved)}")
-            print(f"FLIPPED {flipped[-1]}", flush=True)
-        if index % 20 == 0:
-            print(f"{index}/{len(jobs)} episodes, {len(flipped)} flipped", flush=True)
+    with ProcessPoolExecutor(max_workers=max(args.workers, 1), initializer=_nudge, initargs=(args.nudge,)) as pool:
+        runs = pool.map(run_episode, jobs)
+        for index, (job, moved) in enumerate(zip(jobs, runs, strict=True), start=1):
+            _compare(str(job.key), plain[job.key], moved, flipped, index, len(jobs))
     agree = len(jobs) - len(flipped)
     print(f"{agree}/{len(jobs)} outcomes agree ({100.0 * agree / max(len(jobs), 1):.1f}%) "
           f"with every object moved {1000 * args.nudge:.2f} mm in x")
+
+
+def _nudge(nudge: float) -> None:
+    """Each worker lays out every scene nudged."""
+    scene.lay_out = nudged(nudge)
+
+
+def _compare(key: str, before: EpisodeResult, moved: EpisodeResult, flipped: list[str], index: int, total: int) -> None:
+    if outcome(moved) != outcome(before):
+        flipped.append(f"{key}: {outcome(before)} -> {outcome(moved)}")
+        print(f"FLIPPED {flipped[-1]}", flush=True)
+    if index % 20 == 0:
+        print(f"{index}/{total} episodes, {len(flipped)} flipped", flush=True)
 
 
 if __name__ == "__main__":

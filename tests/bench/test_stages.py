@@ -17,10 +17,11 @@ from nesycr.embodiment import Embodiment
 from nesycr.env.config import ScenarioSide, Side
 from nesycr.env.demonstration import Demonstration, ExpertResult, Keyframe, ObjectState
 from nesycr.env.tasks.base import Outcome
-from nesycr.errors import MotionError, ReasonerError
+from nesycr.errors import MotionError, OperatorRefused, ReasonerError
 from nesycr.methods.problem import TransferProblem
 from nesycr.methods.specification import TaskSpecification
 from nesycr.methods.synthesis import Program
+from nesycr.methods.world_model import Refusal
 from nesycr.symbolic.atoms import Atom
 from nesycr.vocabulary import Cell
 
@@ -93,7 +94,7 @@ def test_the_program_is_asked_for_the_targets_api_with_the_sandbox_rules() -> No
             return "activate_vacuum()\n"
 
     spec = TaskSpecification("do it", ("floor",), Embodiment.SUCTION, ())
-    program = stages.synthesise_program(spec, Writer())  # type: ignore[arg-type]
+    program = stages.synthesise_program(spec, Writer())
     assert program.source == "activate_vacuum()\n" and program.embodiment is Embodiment.SUCTION
     assert "def activate_vacuum" in asked[0].api_reference and "import" in asked[0].api_reference
 
@@ -122,9 +123,9 @@ class FakeLive:
 def test_the_program_runs_under_the_aliases_it_was_written_with() -> None:
     live = FakeLive()
     program = Program("get_obj_pos('object_2')\n", Embodiment.SUCTION, "fake", (), "")
-    outcome = stages.execute(program, live, {"red_cube": "object_2"}, None)  # type: ignore[arg-type]
+    outcome = stages.execute(program, live, {"red_cube": "object_2"}, None)
     assert outcome.ok and live.api.seen == ["red_cube"]
-    assert stages.judge(live) == (("pick_place", Outcome.FULL_SUCCESS),)  # type: ignore[arg-type]
+    assert stages.judge(live) == (("pick_place", Outcome.FULL_SUCCESS),)
 
 
 def test_an_episode_whose_reasoner_cannot_be_made_is_still_judged(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -152,3 +153,63 @@ def test_an_episode_whose_reasoner_cannot_be_made_is_still_judged(monkeypatch: p
     assert run.result is not None and run.result.success
     assert [(e.stage, e.kind) for e in run.result.errors] == [("specify", "ReasonerError")]
     assert run.demonstration is None and run.result.config == "mine" and run.result.axis == "comb"
+
+
+def _spec(label: str) -> TaskSpecification:
+    return TaskSpecification("i", ("floor",), Embodiment.GRIPPER, (), method=label)
+
+
+def _program(spec: TaskSpecification) -> Program:
+    return Program("pass\n", spec.embodiment, "fake", (), "pass")
+
+
+def test_a_refused_operator_goes_back_to_the_method_and_the_next_program_is_kept(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    asked: list[tuple[str, ...]] = []
+
+    def specify(refusals: tuple[Refusal, ...]) -> TaskSpecification:
+        asked.append(tuple(r.operator for r in refusals))
+        return _spec(f"round {len(asked)}")
+
+    def synthesise(spec: TaskSpecification, reasoner: object) -> Program:
+        if spec.method == "round 1":
+            raise OperatorRefused("OpenHingeLid", "operator OpenHingeLid: no motion", ("(not (Closed hinge_lid))",))
+        return _program(spec)
+
+    monkeypatch.setattr(stages, "synthesise_program", synthesise)
+    run = EpisodeRun(JOB)
+    spec, program = episode_module._specify_and_synthesise(run, specify, reasoner=None)
+    assert asked == [(), ("OpenHingeLid",)]
+    assert spec is not None and spec.method == "round 2" and program is not None
+    assert run.errors == [], "a refusal the world model mended is not a failure"
+
+
+def test_the_same_refusal_twice_or_past_the_budget_is_the_synthesis_failure(monkeypatch: pytest.MonkeyPatch) -> None:
+    calls = []
+
+    def specify(refusals: tuple[Refusal, ...]) -> TaskSpecification:
+        calls.append(refusals)
+        return _spec("same")
+
+    def same(spec: TaskSpecification, reasoner: object) -> Program:
+        raise OperatorRefused("GraspApple", "operator GraspApple: cannot", ())
+
+    monkeypatch.setattr(stages, "synthesise_program", same)
+    run = EpisodeRun(JOB)
+    assert episode_module._specify_and_synthesise(run, specify, reasoner=None)[1] is None
+    assert len(calls) == 2
+    assert [(e.stage, e.kind) for e in run.errors] == [("synthesis", "OperatorRefused")]
+
+    counter = iter(range(100))
+
+    def fresh(spec: TaskSpecification, reasoner: object) -> Program:
+        name = f"Op{next(counter)}"
+        raise OperatorRefused(name, f"operator {name}: cannot", ())
+
+    monkeypatch.setattr(stages, "synthesise_program", fresh)
+    calls.clear()
+    run = EpisodeRun(JOB)
+    assert episode_module._specify_and_synthesise(run, specify, reasoner=None)[1] is None
+    assert len(calls) == episode_module.REFUSAL_ROUNDS + 1
+    assert len(run.errors) == 1

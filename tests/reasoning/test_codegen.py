@@ -10,6 +10,7 @@ from nesycr.embodiment import Embodiment
 from nesycr.errors import ReasonerError
 from nesycr.policy.check import check_program
 from nesycr.reasoning.offline.codegen import write_program
+from nesycr.reasoning.offline.codegen_helpers import helper_source
 from nesycr.reasoning.protocol import CodeRequest
 from nesycr.symbolic import Operator
 from tests.reasoning.codegen_fixtures import (
@@ -118,11 +119,23 @@ def test_closing_a_lid_brings_its_handle_onto_the_body_free_edge(embodiment: Emb
 def test_a_drawer_slides_along_the_line_to_its_handle(embodiment: Embodiment, opening: bool) -> None:
     procedure = articulate(embodiment, "bottom_drawer", "bottom_drawer_handle", opening=opening)
     calls = run(procedure, embodiment, CABINET)
-    names = ["move_gripper_to", HOLD_HANDLE[embodiment], "move_parallel", LET_HANDLE_GO[embodiment], "move_parallel"]
+    # A closed drawer's handle is taken from the front (level with the bar, 6 cm out first), an
+    # open one's from above; the slide keeps the pointing the handle was taken with.
+    reach = ["move_to_position", "move_to_position"] if opening else ["move_gripper_to"]
+    names = [*reach, HOLD_HANDLE[embodiment], "move_parallel", LET_HANDLE_GO[embodiment], "move_parallel"]
     assert call_names(calls) == names
-    direction, travel = calls[2][1]
+    slide = calls[len(reach) + 1]
+    direction, travel = slide[1]
     assert direction == ("left" if opening else "right")
     assert travel == pytest.approx(0.85 * 0.145)
+    if opening:
+        (stand,), (face,) = calls[0][1], calls[1][1]
+        assert stand == pytest.approx([0.65, 0.031 - 0.06, 0.567])
+        assert face == pytest.approx([0.65, 0.031, 0.567])
+        assert calls[0][2]["pointing_to"] == calls[1][2]["pointing_to"] == slide[2]["pointing_to"] == "right"
+        assert calls[1][2]["lift_clearance"] == 0.0
+    else:
+        assert "pointing_to" not in slide[2]
 
 
 ALL_KINDS = {
@@ -287,10 +300,9 @@ def test_an_approach_reported_on_the_drawer_goes_to_the_handle_grasped_next() ->
     )
     procedure = (seen, grasp, o.open_part("bottom_drawer", "bottom_drawer_handle"))
     calls = run(procedure, G, CABINET)
-    assert calls[:2] == [
-        ("move_gripper_to", ("bottom_drawer_handle",), {"depth": 0.0}),
-        ("grasp_handle", ("bottom_drawer_handle",), {}),
-    ]
+    assert call_names(calls)[:3] == ["move_to_position", "move_to_position", "grasp_handle"]
+    assert calls[1][1][0] == pytest.approx([0.65, 0.031, 0.567]), "the face of the handle, not the drawer"
+    assert calls[2] == ("grasp_handle", ("bottom_drawer_handle",), {})
 
 
 def test_a_handle_grasp_with_no_approach_in_the_procedure_moves_to_the_handle_first() -> None:
@@ -383,3 +395,40 @@ def test_fingers_closed_right_after_letting_go_rise_first_so_they_do_not_take_it
     names = call_names(calls)
     assert names[3:7] == ["open_gripper", "move_parallel", "close_gripper", "move_to_position"]
     assert calls[4][1] == ("up", pytest.approx(0.10))
+
+
+OVERHUNG_CABINET: dict[str, list[list[float]]] = {
+    **CABINET,
+    "top_drawer": [[0.589, 0.17, 0.642], [0.711, 0.315, 0.764]],
+    "top_drawer_handle": [[0.62, 0.154, 0.697], [0.68, 0.17, 0.709]],
+    "cyl": [[0.30, -0.02, 0.5], [0.34, 0.02, 0.56]],
+}
+"""The open bottom drawer (y 0.047-0.192) under the cabinet body and the closed top drawer (from
+y 0.17) and its handle (from y 0.154): only y 0.047-0.154 of it is open from above."""
+
+
+@BOTH
+def test_a_drop_into_a_drawer_goes_over_its_open_part_hand_along_it(embodiment: Embodiment) -> None:
+    o = Ops(embodiment)
+    procedure = (o.approach("cyl"), o.grasp("cyl"), o.carry_over("cyl", "bottom_drawer", "floor"))
+    procedure += (o.drop_in("cyl", "bottom_drawer"),)
+    drop = next(c for c in run(procedure, embodiment, OVERHUNG_CABINET) if c[0] == "move_to_position")
+    (x, y, z), yaw = drop[1][0], drop[2]["angle"]
+    assert 0.589 + 0.01 <= x <= 0.711 - 0.01
+    assert 0.047 + 0.01 <= y <= 0.154 - 0.01, "under the top drawer's handle or the cabinet"
+    assert z == pytest.approx(0.632 + 0.03 + 0.06)
+    assert yaw == pytest.approx(1.5707963267948966), "the open part is longer in x: the hand lies along x"
+
+
+def test_a_lid_standing_at_one_edge_trims_that_edge_only() -> None:
+    boxes = {
+        **LID_FLAT,
+        "hinge_lid": [[0.724, 0.12, 0.58], [0.731, 0.2799999, 0.73]],
+        "hinge_handle": [[0.724, 0.17, 0.73], [0.73, 0.23, 0.754]],
+    }
+    namespace = FakeApi(boxes, G).namespace()
+    exec(helper_source("is_table", G) + "\n" + helper_source("open_part", G), namespace)  # the program's own text
+    low, high = namespace["open_part"]("hinge_body", "apple")
+    body = boxes["hinge_body"]
+    assert low == pytest.approx(body[0][:2])
+    assert high == pytest.approx([0.724, body[1][1]])

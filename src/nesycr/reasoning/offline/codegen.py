@@ -43,6 +43,10 @@ RETREAT = 0.05
 """How far the tool backs up when an operator only ends its surrounding or alignment."""
 SWEEP_DEPTH_DIVISOR = 1.3
 """A gripper approach for a push goes h / 1.3 below the top, as the reference expert's does (grasp: h / 2)."""
+HANDLE_STAND_OFF = 0.06
+"""A handle taken from the front is approached level with it over this distance (m)."""
+SIDE_YAW = "1.5707963267948966"
+"""Pointing sideways, this yaw keeps the hand's long side level, clear of the table under a low handle."""
 
 
 def write_program(request: CodeRequest) -> str:
@@ -99,7 +103,13 @@ class _Writer:
             approached = None
         elif approached is not None:
             step.explained.add(Atom(fam.near, (approached,)))
-            step.lines.append(self._approach(index, self._approach_target(index, approached)))
+            target = self._approach_target(index, approached)
+            if self._opened_next(index + 1, target) is not None:
+                # The grasp that follows faces the handle itself; from above the arm would sweep the cabinet top.
+                step.lines.append(f'# the grasp that follows brings the tool to "{target}" from the front')
+                self.tool.near, self.tool.placed = target, False
+            else:
+                step.lines.append(self._approach(index, target))
         grasped = self._grasp_step(index, op, step)
         mode = self._motion_step(index, op, approached, grasped, released, step)
         if released is not None or opens or mode == "coarse":
@@ -169,7 +179,10 @@ class _Writer:
         return None
 
     def _grasp(self, index: int, obj: str, step: ProgramStep) -> None:
-        if self.tool.near != obj or not self.tool.placed:
+        part = self._opened_next(index, obj)
+        if part is not None:
+            step.lines += self._face_handle(obj, part)
+        elif self.tool.near != obj or not self.tool.placed:
             step.lines.append(self._approach(index, obj))
         if obj in self.handles:
             step.lines.append(f'{GRASP_HANDLE[self.embodiment]}("{obj}")')
@@ -257,7 +270,7 @@ class _Writer:
         step.explained.add(Atom(self.family.free))
         around = read.arguments(op.add, self.family.near)
         self.tool.landed = (obj, self.tool.at) if obj is not None and self.tool.at is not None else None
-        self.tool.held, self.tool.at, self.tool.closed_empty = None, None, False
+        self.tool.held, self.tool.at, self.tool.closed_empty, self.tool.facing = None, None, False, None
         self.tool.near = around[0] if around else None
         self.tool.placed = False
 
@@ -272,6 +285,28 @@ class _Writer:
         else:
             depth = f'get_obj_size("{obj}")[2] / 2'
         return f'move_gripper_to("{obj}", depth={depth})'
+
+    def _opened_next(self, index: int, handle: str) -> str | None:
+        """The part the next operator opens with `handle`, when it is a handle: taken from the front."""
+        if handle not in self.handles or index + 1 >= len(self.procedure):
+            return None
+        opened = read.arguments(self.procedure[index + 1].add, "Open")
+        return opened[0] if len(opened) == 1 else None
+
+    def _face_handle(self, handle: str, part: str) -> list[str]:
+        """A closed drawer's handle from the front, gliding level onto the bar (a lid's from above)."""
+        self.used.update(("is_lid", "handle_front"))
+        self.tool.near, self.tool.placed = handle, True
+        self.tool.facing = f'handle_front("{handle}", "{part}", 0.0)[1]'
+        return [
+            f'stand = handle_front("{handle}", "{part}", {HANDLE_STAND_OFF})',
+            f'if is_lid("{part}") or stand[1] == "down":',
+            f'    move_gripper_to("{handle}", depth=0.0)',
+            "else:",
+            f"    move_to_position(stand[0], pointing_to=stand[1], angle={SIDE_YAW})",
+            f'    move_to_position(handle_front("{handle}", "{part}", 0.0)[0], pointing_to=stand[1], '
+            f"lift_clearance=0.0, angle={SIDE_YAW})",
+        ]
 
     def _pushed_next(self, index: int, obj: str) -> bool:
         """Whether the next operator that moves `obj` pushes or drags it rather than carrying it."""
@@ -389,10 +424,11 @@ class _Writer:
         flag = "True" if closed else "False"
         self.used.update(("is_lid", "swing_target", "toward", "slide_travel"))
         towards = f'toward("{handle}", "{part}")' if closed else f'toward("{part}", "{handle}")'
+        facing = "" if self.tool.facing is None else f", pointing_to={self.tool.facing}"
         step.lines += [
             f'if is_lid("{part}"):',
             f'    move_to_position(swing_target("{part}", "{handle}", closing={flag}), lift_clearance=0.0)',
             "else:",
-            f'    move_parallel({towards}, slide_travel("{part}", "{handle}"))',
+            f'    move_parallel({towards}, slide_travel("{part}", "{handle}"){facing})',
         ]
         step.explained.add(Atom("Closed" if closed else "Open", (part,)))

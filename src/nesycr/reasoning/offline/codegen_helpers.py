@@ -33,9 +33,10 @@ def is_table(name):
 ''',
     "open_part": '''
 def open_part(container, obj):
-    """The container's footprint less every side covered by something that rises above its rim:
-    behind an open drawer's front the cabinet, the drawer above and its handle overhang it, and
-    an object dropped under them lands on the rim or drags them along."""
+    """The container's footprint less what is covered by anything that rises above its rim: behind
+    an open drawer's front the cabinet, the drawer above and its handle overhang it, and an object
+    dropped under them lands on the rim or drags them along. Each cover is cut off along the side
+    that keeps the most of the footprint (a lid standing at one edge trims that edge)."""
     box = get_obj_bbox(container)
     low = [box[0][0], box[0][1]]
     high = [box[1][0], box[1][1]]
@@ -52,13 +53,21 @@ def open_part(container, obj):
         for other in covers:
             if other[1][0] <= low[0] or other[1][1] <= low[1] or other[0][0] >= high[0] or other[0][1] >= high[1]:
                 continue
+            best = None
             for axis in range(2):
-                if other[0][axis] <= low[axis] < other[1][axis] < high[axis]:
-                    low[axis] = other[1][axis]
-                    changed = True
-                elif low[axis] < other[0][axis] < high[axis] <= other[1][axis]:
-                    high[axis] = other[0][axis]
-                    changed = True
+                for side in range(2):
+                    cut_low = [low[0], low[1]]
+                    cut_high = [high[0], high[1]]
+                    if side == 0:
+                        cut_low[axis] = max(low[axis], other[1][axis])
+                    else:
+                        cut_high[axis] = min(high[axis], other[0][axis])
+                    area = max(0.0, cut_high[0] - cut_low[0]) * max(0.0, cut_high[1] - cut_low[1])
+                    if best is None or area > best[0]:
+                        best = [area, cut_low, cut_high]
+            low = best[1]
+            high = best[2]
+            changed = True
     return [low, high]
 ''',
     "drop_pose": '''
@@ -67,7 +76,7 @@ def drop_pose(obj, container, slot):
     from the middle toward one corner (at most a quarter of the part, 1 cm inside its edges), the
     tool an object's height plus 3 cm above the rim so whatever holds obj clears the walls, one
     height more for each full round of the corners; the hand's long side along the part's long
-    side, so the fingers clear whatever bounds a narrow opening (yaw 0 when it is about square)."""
+    side, so the fingers clear whatever bounds a narrow opening (yaw 0 when it is square)."""
     box = get_obj_bbox(container)
     size = get_obj_size(obj)
     height = box[1][2] + 0.03 + size[2] * (1 + slot // 4)
@@ -80,7 +89,7 @@ def drop_pose(obj, container, slot):
         span = part[1][axis] - part[0][axis]
         offset = max(0.0, min(span / 4, size[axis] / 2, (span - size[axis]) / 2 - 0.01))
         target.append((part[0][axis] + part[1][axis]) / 2 + signs[axis] * offset)
-    long_x = part[1][0] - part[0][0] > 1.2 * (part[1][1] - part[0][1])
+    long_x = part[1][0] - part[0][0] > part[1][1] - part[0][1]
     return [[target[0], target[1], height], 1.5707963267948966 if long_x else 0.0]
 ''',
     "place_position": '''
@@ -204,6 +213,22 @@ def swing_target(lid, handle, closing):
     target[axis] = hinge
     return target
 ''',
+    "handle_front": '''
+def handle_front(handle, part, back):
+    """The point on a handle's face toward the robot, `back` metres before it, level with the bar, and
+    the pointing that faces it: a closed drawer's handle is taken from the front, because reaching
+    it from above the forearm sweeps off what stands on the cabinet. A part that does not slide
+    along y cannot be faced: its pointing is "down"."""
+    side = toward(handle, part)
+    low, high = get_obj_bbox(handle)
+    if side == "left":
+        face = high[1] + back
+    elif side == "right":
+        face = low[1] - back
+    else:
+        return [[(low[0] + high[0]) / 2, (low[1] + high[1]) / 2, high[2]], "down"]
+    return [[(low[0] + high[0]) / 2, face, (low[2] + high[2]) / 2], side]
+''',
     "slide_travel": '''
 def slide_travel(drawer, handle):
     """0.85 of the drawer's depth along the line from its centre to its handle."""
@@ -229,6 +254,7 @@ HELPERS: Mapping[str, tuple[str, ...]] = MappingProxyType(
         "is_lid": (),
         "body_under": (),
         "swing_target": ("body_under",),
+        "handle_front": ("toward",),
         "slide_travel": ("main_axis",),
     }
 )
