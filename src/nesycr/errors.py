@@ -7,6 +7,16 @@ subclass; callers that must record a failure (the bench, the sandbox) catch `Nes
 from __future__ import annotations
 
 
+def writable(text: str) -> str:
+    """`text` with every lone surrogate written as its backslash escape, so that it encodes as UTF-8.
+
+    A program's exception, a model's answer or a server's error can hold a lone surrogate
+    (U+D800-U+DFFF) even when its source is plain ASCII (`'\\ud800'` in a string literal); such
+    text cannot be written to a record, so every text from outside passes here first.
+    """
+    return text.encode("utf-8", "backslashreplace").decode("utf-8")
+
+
 class NesycrError(Exception):
     """Base of every error the project raises on purpose."""
 

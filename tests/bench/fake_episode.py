@@ -6,7 +6,7 @@ import os
 import time
 
 from nesycr.bench.jobs import EpisodeJob
-from nesycr.bench.results import EpisodeResult, SubtaskResult
+from nesycr.bench.results import EpisodeResult, ErrorRecord, SubtaskResult
 
 
 def fake_episode(job: EpisodeJob) -> EpisodeResult:
@@ -35,3 +35,13 @@ def hanging_episode(job: EpisodeJob) -> EpisodeResult:
         while True:
             time.sleep(0.01)
     return fake_episode(job)
+
+
+def surrogate_episode(job: EpisodeJob) -> EpisodeResult:
+    """Lone surrogates where an episode's texts come from: an error message, and (episode 0) a field
+    nothing sanitises, which makes the line itself unwritable."""
+    result = fake_episode(job)
+    errors = (ErrorRecord(stage="policy", kind="error", message="line 1: ValueError: bad \ud800 text"),)
+    if job.episode_id == 0:
+        return result.model_copy(update={"goal_label": ("red\udcffcube",), "errors": errors})
+    return result.model_copy(update={"errors": errors})

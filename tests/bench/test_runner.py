@@ -146,3 +146,51 @@ def test_pool_workers_are_killed_by_the_kernel_when_the_run_dies():
         assert pool.submit(_death_signal).result() == signal.SIGKILL
     with ProcessPoolExecutor(1, mp_context=context) as plain:
         assert plain.submit(_death_signal).result() == 0
+
+
+def test_a_second_writer_on_a_run_folder_is_refused_at_once_naming_the_holder(tmp_path):
+    from nesycr.bench.runner import run_lock
+
+    run = tmp_path / "run"
+    with run_lock(run):
+        for resume in (False, True):
+            with pytest.raises(BenchError, match=r"in use by nesycr bench \(pid \d+ on "):
+                run_bench(make_jobs(1), run, workers=0, resume=resume, function=FAKE, show_progress=False)
+    assert not (run / "results.jsonl").exists()
+    run_bench(make_jobs(1), run, workers=0, function=FAKE, show_progress=False)
+    assert len(lines(run)) == 2, "once the holder is gone the folder is free"
+
+
+def test_two_concurrent_resumes_never_double_an_episode(tmp_path):
+    run = tmp_path / "run"
+    run_bench(make_jobs(4), run, workers=0, function=FAKE, show_progress=False)
+    results = run / "results.jsonl"
+    results.write_text("".join(results.read_text().splitlines(keepends=True)[:2]))
+    script = (
+        "from pathlib import Path\n"
+        "from tests.bench.test_runner import make_jobs, FAKE\n"
+        "from nesycr.bench.runner import run_bench\n"
+        "from nesycr.errors import BenchError\n"
+        "try:\n"
+        f"    run_bench(make_jobs(4), Path({str(run)!r}), workers=0, resume=True, function=FAKE, show_progress=False)\n"
+        "except BenchError as exc:\n"
+        "    print('refused:', exc)\n"
+    )
+    env = {**os.environ, "FAKE_EPISODE_SECONDS": "0.3"}
+    procs = [subprocess.Popen([sys.executable, "-c", script], cwd=ROOT, env=env, stdout=subprocess.PIPE, text=True)
+             for _ in range(2)]
+    outputs = [p.communicate(timeout=120)[0] for p in procs]
+    assert sum("refused:" in o for o in outputs) == 1, outputs
+    assert len(lines(run)) == 8, "4 episodes x 2 seeds, each once"
+
+
+def test_a_torn_or_odd_run_json_is_a_clear_error_on_resume(tmp_path):
+    run = tmp_path / "run"
+    run_bench(make_jobs(1), run, workers=0, function=FAKE, show_progress=False)
+    (run / "run.json").write_text('{"function": ')
+    with pytest.raises(BenchError, match=r"run\.json cannot be read"):
+        run_bench(make_jobs(1), run, workers=0, resume=True, function=FAKE, show_progress=False)
+    (run / "run.json").unlink()
+    (run / "run.json").mkdir()
+    with pytest.raises(BenchError, match=r"run\.json cannot be read"):
+        run_bench(make_jobs(1), run, workers=0, resume=True, function=FAKE, show_progress=False)

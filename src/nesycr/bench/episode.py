@@ -23,7 +23,7 @@ from nesycr.bench.timing import Stopwatch, TimedReasoner
 from nesycr.env.config import Side
 from nesycr.env.demonstration import Demonstration
 from nesycr.env.scenario import open_scenario
-from nesycr.errors import BenchError, NesycrError, OperatorRefused
+from nesycr.errors import BenchError, NesycrError, OperatorRefused, writable
 from nesycr.methods.registry import make_method
 from nesycr.methods.specification import TaskSpecification
 from nesycr.methods.synthesis import Program
@@ -193,7 +193,7 @@ def write_artifacts(run: EpisodeRun, folder: Path) -> dict[str, Path]:
         files["specification"].write_text(run.specification.to_json() + "\n")
     if run.program is not None:
         files["program"] = folder / "program.py"
-        files["program"].write_text(run.program.source.rstrip() + "\n")
+        files["program"].write_text(writable(run.program.source.rstrip()) + "\n", encoding="utf-8")
     if run.outcome is not None:
         files["outcome"] = folder / "outcome.json"
         dump_json(files["outcome"], run.outcome.to_dict())

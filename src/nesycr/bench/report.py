@@ -45,6 +45,11 @@ def load_run(path: Path, label: str | None = None) -> RunSummary:
     if not results_file.exists():
         raise BenchError(f"no results at {results_file}: pass a run folder written by `nesycr bench`")
     results, _ = read_results(results_file)
+    if not results:
+        raise BenchError(
+            f"{results_file} holds no episode results: pass a run folder (or its results.jsonl) written by "
+            "`nesycr bench` that has finished at least one episode"
+        )
     return RunSummary(label or (path.name if path.is_dir() else path.stem), tuple(results))
 
 

@@ -13,9 +13,9 @@ from collections.abc import Iterable, Iterator
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, field_validator
 
-from nesycr.errors import BenchError
+from nesycr.errors import BenchError, writable
 from nesycr.reasoning.protocol import StageUsage
 
 SubtaskOutcome = Literal["full_success", "partial_success", "fail"]
@@ -30,13 +30,21 @@ class SubtaskResult(BaseModel):
 
 
 class ErrorRecord(BaseModel):
-    """Something that went wrong in one stage of an episode; the episode still gets its line."""
+    """Something that went wrong in one stage of an episode; the episode still gets its line.
+
+    The texts come from programs, models and exceptions, so they are made writable on the way in.
+    """
 
     model_config = ConfigDict(frozen=True)
 
     stage: str
     kind: str
     message: str
+
+    @field_validator("stage", "kind", "message", mode="before")
+    @classmethod
+    def _writable(cls, value: object) -> object:
+        return writable(value) if isinstance(value, str) else value
 
 
 class EpisodeResult(BaseModel):
@@ -149,6 +157,28 @@ class ResultLog:
             os.close(fd)
         self._keys.add(result.key)
         self._results.append(result)
+
+
+def unwritable(result: EpisodeResult, exc: Exception) -> EpisodeResult:
+    """The line that stands for an episode whose own line could not be written: a failure, with why.
+
+    Every text in it is escaped, so this one is always writable.
+    """
+    data = _escaped(result.model_dump(mode="python"))
+    data["subtasks"] = [{"task": s["task"], "outcome": "fail"} for s in data["subtasks"]]
+    message = f"the episode's line could not be written ({writable(str(exc))}); it is recorded as failed"
+    data["errors"] = [*data["errors"], {"stage": "record", "kind": type(exc).__name__, "message": message}]
+    return EpisodeResult.model_validate(data)
+
+
+def _escaped(value: Any) -> Any:
+    if isinstance(value, str):
+        return writable(value)
+    if isinstance(value, dict):
+        return {_escaped(k): _escaped(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_escaped(v) for v in value]
+    return value
 
 
 def iter_results(paths: Iterable[Path]) -> Iterator[EpisodeResult]:

@@ -9,10 +9,13 @@ the broken pool, its episode retried once alone and then recorded as failed.
 from __future__ import annotations
 
 import ctypes
+import fcntl
 import importlib
+import json
 import multiprocessing
 import os
 import signal
+import socket
 import sys
 import time
 import traceback
@@ -34,7 +37,7 @@ from rich.progress import (
 
 from nesycr.bench.defaults import DEFAULT_EPISODE_TIMEOUT
 from nesycr.bench.jobs import EpisodeJob
-from nesycr.bench.results import EpisodeResult, ResultLog, dump_json, read_results
+from nesycr.bench.results import EpisodeResult, ResultLog, dump_json, read_results, unwritable
 from nesycr.errors import BenchError
 
 EpisodeFunction = Callable[[EpisodeJob], EpisodeResult]
@@ -118,15 +121,46 @@ def _settings(jobs: Sequence[EpisodeJob], function: str) -> dict[str, object]:
     return {"function": function, "jobs": sorted(j.key for j in jobs)}
 
 
+@contextmanager
+def run_lock(run_dir: Path) -> Iterator[None]:
+    """One writer per run folder: an exclusive lock on `run_dir/.lock`, held while the run lasts.
+
+    The kernel drops it however the holder dies, so a killed run never leaves the folder locked;
+    a second `bench` or `--resume` on the folder fails at once and names the holder.
+    """
+    try:
+        run_dir.mkdir(parents=True, exist_ok=True)
+        fd = os.open(run_dir / ".lock", os.O_RDWR | os.O_CREAT, 0o644)
+    except OSError as exc:
+        raise BenchError(f"cannot use {run_dir} as a run folder: {exc.strerror}; choose another --out") from None
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = os.pread(fd, 256, 0).decode("utf-8", "replace").strip() or "another process"
+            raise BenchError(
+                f"{run_dir} is in use by {holder}; wait until that run ends, or use another --out"
+            ) from None
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, f"nesycr bench (pid {os.getpid()} on {socket.gethostname()})".encode(), 0)
+        yield
+    finally:
+        os.close(fd)
+
+
 def prepare_run(run_dir: Path, jobs: Sequence[EpisodeJob], function: str, resume: bool) -> ResultLog:
     settings_path = run_dir / "run.json"
     settings = _settings(jobs, function)
-    if settings_path.exists():
+    if settings_path.exists() or settings_path.is_symlink():
         if not resume:
             raise BenchError(f"{run_dir} already holds a run; pass --resume to continue it, or another --out")
-        import json
-
-        previous = json.loads(settings_path.read_text())
+        try:
+            previous = json.loads(settings_path.read_text(encoding="utf-8"))
+        except (OSError, ValueError) as exc:
+            raise BenchError(
+                f"{settings_path} cannot be read ({exc}); it is not a run's settings, so this folder cannot be "
+                "resumed: start a new run folder"
+            ) from None
         if previous != settings:
             raise BenchError(
                 f"{run_dir} holds a run with other episodes or another method; resume it with the same "
@@ -154,6 +188,20 @@ def run_bench(
     keys = [j.key for j in jobs]
     if len(set(keys)) != len(keys):
         raise BenchError("the job list repeats an episode; each (config, episode, seed, method) runs once")
+    with run_lock(run_dir):
+        return _run_locked(jobs, run_dir, workers, resume, function, episode_timeout, show_progress, on_result)
+
+
+def _run_locked(
+    jobs: Sequence[EpisodeJob],
+    run_dir: Path,
+    workers: int,
+    resume: bool,
+    function: str,
+    episode_timeout: float | None,
+    show_progress: bool,
+    on_result: Callable[[EpisodeResult], None] | None,
+) -> list[EpisodeResult]:
     log = prepare_run(run_dir, jobs, function, resume)
     pending = [j for j in jobs if j.key not in log]
     done_before = len(jobs) - len(pending)
@@ -170,7 +218,11 @@ def run_bench(
 
     def record(result: EpisodeResult) -> None:
         nonlocal successes
-        log.append(result)
+        try:
+            log.append(result)
+        except (ValueError, UnicodeError) as exc:
+            result = unwritable(result, exc)
+            log.append(result)
         successes += int(result.success)
         finished = len(log.results)
         progress.update(task, advance=1, sr=f"{100 * successes / max(finished, 1):.1f}%")

@@ -10,7 +10,7 @@ import typer
 from rich.console import Console
 
 from nesycr.bench.defaults import DEFAULT_EPISODE_TIMEOUT
-from nesycr.cli.choices import check_method, check_reasoner, check_seconds, parse_cell
+from nesycr.cli.choices import check_folder, check_method, check_reasoner, check_seconds, check_seed, parse_cell
 from nesycr.errors import NesycrError
 
 
@@ -60,6 +60,13 @@ def bench_command(
     check_method(method)
     check_reasoner(reasoner)
     check_seconds(episode_timeout, "--episode-timeout")
+    seed_list = [check_seed(s, "--seeds") for s in _ints(seeds, "--seeds")]
+    if not seed_list:
+        raise typer.BadParameter("--seeds names no seed; give at least one, e.g. --seeds 0")
+    wanted = _ints(episodes, "--episodes") if episodes else None
+    check_folder(out, "--out")
+    if demo_dir is not None:
+        check_folder(demo_dir, "--demo-dir")
     cell = parse_cell(category)
     options: dict[str, str] = {k: v for k, v in (("model", model), ("base_url", base_url)) if v is not None}
     if cache_dir is not None:
@@ -70,13 +77,17 @@ def bench_command(
         files = load_configs(configs, grid_seed=grid_seed, cell=cell)
         jobs = plan_jobs(
             files,
-            seeds=_ints(seeds, "--seeds"),
+            seeds=seed_list,
             method=method,
             reasoner=reasoner,
             reasoner_options=options,
             demo_dir=demo_dir or out / "demos",
-            episodes=_ints(episodes, "--episodes") if episodes else None,
+            episodes=wanted,
         )
+        if not jobs:
+            ids = sorted({e.episode_id for f in files for e in f.episodes})
+            shown = ", ".join(map(str, ids[:10])) + (", ..." if len(ids) > 10 else "")
+            raise typer.BadParameter(f"--episodes {episodes} selects no episode; the configs' ids are {shown}")
         n_workers = (os.cpu_count() or 1) if workers < 0 else workers
         console.print(f"{len(jobs)} episodes, {n_workers} worker(s), results in {out}/results.jsonl")
         results = run_bench(jobs, out, workers=n_workers, resume=resume, episode_timeout=episode_timeout)

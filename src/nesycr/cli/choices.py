@@ -7,6 +7,8 @@ valid ones, so no run starts only to record every episode as the same failure.
 from __future__ import annotations
 
 import math
+import os
+from pathlib import Path
 
 import typer
 
@@ -36,6 +38,30 @@ def parse_cell(text: str | None) -> Cell | None:
         return Cell.parse(text)
     except ConfigError as error:
         raise typer.BadParameter(f"--category {error}") from None
+
+
+MAX_SEED = 2**32 - 1
+"""Seeds feed numpy's generators, which take 0 .. 2**32 - 1."""
+
+
+def check_seed(value: int, option: str) -> int:
+    if not 0 <= value <= MAX_SEED:
+        raise typer.BadParameter(f"{option} must be a whole number from 0 to {MAX_SEED}, got {value}")
+    return value
+
+
+def check_folder(path: Path, option: str) -> Path:
+    """A folder the command will write into: it is created now, so a bad one fails before any work."""
+    if path.exists() and not path.is_dir():
+        raise typer.BadParameter(f"{option} {path} is a file, not a folder; give a folder")
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        why = err.strerror or str(err)
+        raise typer.BadParameter(f"{option} {path} cannot be created ({why}); give a writable folder") from None
+    if not os.access(path, os.W_OK | os.X_OK):
+        raise typer.BadParameter(f"{option} {path} is not writable; give a writable folder")
+    return path
 
 
 def check_seconds(value: float, option: str) -> float:

@@ -19,7 +19,7 @@ from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
-from nesycr.cli.choices import parse_cell
+from nesycr.cli.choices import check_folder, check_seed, parse_cell
 from nesycr.env.config import ConfigFile, EpisodeConfig, Side
 from nesycr.errors import ConfigError, NesycrError
 from nesycr.vocabulary import Cell
@@ -112,6 +112,9 @@ def collect_command(
     from nesycr.env.demonstration import demonstration_folder, is_saved, record_demonstration, save
 
     console = Console()
+    check_seed(seed, "--seed")
+    check_seed(grid_seed, "--grid-seed")
+    check_folder(out, "--out")
     try:
         configs = load_configs(config, grid, grid_seed, parse_cell(category))
         chosen = list(scenarios(configs, episodes, parse_sides(side)))

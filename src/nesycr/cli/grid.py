@@ -17,6 +17,7 @@ from typing import Annotated
 import typer
 from rich.console import Console
 
+from nesycr.cli.choices import check_folder, check_seed
 from nesycr.errors import NesycrError
 
 VARIANTS_FORM = "A-B (inclusive, e.g. 0-999) or a single non-negative integer"
@@ -54,6 +55,8 @@ def grid_command(
     from nesycr.bench.stress import DEFAULT_VARIANTS, STRESS_RECORD, stress_grid, write_stress_grid
 
     console = Console()
+    check_seed(seed, "--seed")
+    check_folder(out, "--out")
     if reference and variants is not None:
         raise typer.BadParameter(
             "applies to the stress grid; --reference always uses variants 0-3", param_hint="'--variants'"

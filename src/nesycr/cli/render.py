@@ -8,7 +8,7 @@ from typing import Annotated
 import typer
 from rich.console import Console
 
-from nesycr.cli.choices import parse_cell
+from nesycr.cli.choices import check_folder, check_seed, parse_cell
 from nesycr.cli.collect import parse_sides
 from nesycr.env.config import load_config_file
 from nesycr.errors import NesycrError
@@ -28,6 +28,8 @@ def render_command(
     from nesycr.env.scenario import render_initial_views
 
     console = Console()
+    check_seed(seed, "--seed")
+    check_folder(out, "--out")
     try:
         config_file = load_config_file(config, cell=parse_cell(category))
         written: list[Path] = []

@@ -11,7 +11,7 @@ from rich.console import Console
 from rich.syntax import Syntax
 from rich.table import Table
 
-from nesycr.cli.choices import check_method, check_reasoner, parse_cell
+from nesycr.cli.choices import check_folder, check_method, check_reasoner, check_seed, parse_cell
 from nesycr.errors import NesycrError
 from nesycr.vocabulary import Cell
 
@@ -139,6 +139,10 @@ def run_command(
     console = Console()
     check_method(method)
     check_reasoner(reasoner)
+    check_seed(seed, "--seed")
+    check_folder(out, "--out")
+    if demo_dir is not None:
+        check_folder(demo_dir, "--demo-dir")
     cell = parse_cell(category)
     options: dict[str, Any] = {}
     if model is not None:

@@ -197,18 +197,33 @@ def parse_config(data: object, *, name: str, source: str, cell: Cell | None = No
     return ConfigFile(name=name, cell=cell, episodes=tuple(episodes))
 
 
+MAX_CONFIG_BYTES = 64 << 20
+"""A config file larger than this is refused before it is read (the reference's largest is 60 kB)."""
+
+
 def load_config_file(path: str | Path, *, cell: Cell | None = None) -> ConfigFile:
     p = Path(path)
     try:
+        if p.is_file() and p.stat().st_size > MAX_CONFIG_BYTES:
+            raise ConfigError(f"{p}: the config file is over {MAX_CONFIG_BYTES >> 20} MB; is it the right file?")
         text = p.read_text(encoding="utf-8")
     except OSError as err:
         raise ConfigError(f"{p}: cannot read the config file ({err.strerror}); check the path") from None
+    except UnicodeDecodeError as err:
+        raise ConfigError(
+            f"{p}: the config file is not UTF-8 text (byte {err.start} is 0x{err.object[err.start]:02x}); "
+            "save it as UTF-8 JSON"
+        ) from None
     try:
         data = json.loads(text)
     except json.JSONDecodeError as err:
         raise ConfigError(
             f"{p}: not valid JSON at line {err.lineno}, column {err.colno}: {err.msg}"
         ) from None
+    except RecursionError:
+        raise ConfigError(f"{p}: the JSON is nested too deeply to be a config file (a list of episodes)") from None
+    except ValueError as err:
+        raise ConfigError(f"{p}: the JSON cannot be read: {str(err).split(';')[0]}") from None
     return parse_config(data, name=p.stem, source=str(p), cell=cell)
 
 

@@ -116,6 +116,11 @@ def _parse(source: str) -> ast.Module:
             column=(error.offset or 0),
             code=(error.text or "").strip(),
         ) from None
+    except UnicodeError:
+        raise PolicyRejected(
+            "the program holds a character that is not text (a lone surrogate, U+D800-U+DFFF); write it as an "
+            "escape such as '\\ud800' inside a string literal"
+        ) from None
     except (RecursionError, MemoryError):
         # CPython's parser reports an overflowing nesting stack as one of these two.
         raise PolicyRejected("the program is nested too deeply to parse: split long expressions") from None

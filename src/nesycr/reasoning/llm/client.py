@@ -19,7 +19,7 @@ from dataclasses import dataclass
 from datetime import UTC, datetime
 from typing import Any
 
-from nesycr.errors import ConfigError, EndpointError
+from nesycr.errors import ConfigError, EndpointError, writable
 from nesycr.reasoning.llm.request import ChatReply, ChatRequest, Rejection
 from nesycr.reasoning.llm.settings import LLMSettings, OutputMode
 
@@ -148,19 +148,26 @@ class ChatClient:
 
 def _reply(completion: Any) -> ChatReply | _Fault:
     choices = getattr(completion, "choices", None)
-    if not choices:
-        return _Fault("the server's body held no answer (no choices)")
-    message = choices[0].message
+    if not isinstance(choices, list) or not choices:
+        return _Fault(f"the server's body held no answer (choices is {type(choices).__name__}, not a non-empty list)")
+    message = getattr(choices[0], "message", None)
+    if message is None:
+        return _Fault("the server's first choice holds no message")
     text = _content_text(getattr(message, "content", None))
-    if not text and message is not None and getattr(message, "refusal", None):
+    if not text and getattr(message, "refusal", None):
         text = str(message.refusal)
     usage = getattr(completion, "usage", None)
     return ChatReply(
-        text=text,
-        input_tokens=int(getattr(usage, "prompt_tokens", 0) or 0),
-        output_tokens=int(getattr(usage, "completion_tokens", 0) or 0),
-        finish_reason=str(choices[0].finish_reason or ""),
+        text=writable(text),
+        input_tokens=_tokens(getattr(usage, "prompt_tokens", 0)),
+        output_tokens=_tokens(getattr(usage, "completion_tokens", 0)),
+        finish_reason=writable(str(getattr(choices[0], "finish_reason", "") or "")),
     )
+
+
+def _tokens(value: Any) -> int:
+    """A token count from the server's usage; anything but a non-negative integer counts as unknown (0)."""
+    return value if isinstance(value, int) and not isinstance(value, bool) and value >= 0 else 0
 
 
 def _content_text(content: Any) -> str:

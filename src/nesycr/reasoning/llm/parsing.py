@@ -288,6 +288,10 @@ def parse_code(answer: str, limit: int = 200_000) -> str:
         raise AnswerError("the program is empty; write the code for the procedure")
     try:
         tree = ast.parse(code)
+    except UnicodeError:
+        raise AnswerError(
+            "the program holds a character that is not text (a lone surrogate); write only valid UTF-8"
+        ) from None
     except SyntaxError as exc:
         where = f"line {exc.lineno}, column {exc.offset}" if exc.lineno else "somewhere"
         quoted = f": {exc.text.strip()!r}" if exc.text else ""
