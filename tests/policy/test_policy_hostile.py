@@ -92,6 +92,12 @@ HOSTILE: dict[str, Hostile] = {
     "with": case("with open('f') as fh:\n    pass", R, says="with statements"),
     "decorator": case("@print\ndef f():\n    pass", R, says="decorators are not allowed"),
     "rebind_api": case("get_obj_pos = print\nget_obj_pos('x')", R, says="rebinds the API function"),
+    "api_as_parameter": case(
+        "def f(get_obj_pos):\n    return get_obj_pos('x')\nf(print)", R, says="'get_obj_pos' as a parameter"
+    ),
+    "api_as_exception_name": case(
+        "try:\n    1 / 0\nexcept ZeroDivisionError as get_obj_pos:\n    pass", R, says="as an exception name"
+    ),
     "call_subscript": case("fs = [print]\nfs[0]('x')", R, says="calls may go only to API functions"),
     "syntax_error": case("def broken(:\n    pass", R, says="does not parse"),
     "return_outside": case("return get_obj_names()", R, says="'return' outside function"),
@@ -110,6 +116,18 @@ HOSTILE: dict[str, Hostile] = {
         "try:\n    x = ' ' * (10 ** 10)\nexcept Exception:\n    print('recovered')", M, says="memory limit"
     ),
     "deep_recursion": case("def f(n):\n    return f(n + 1)\nf(0)", E, says="RecursionError"),
+    "recursion_then_memory_both_swallowed": case(
+        "def f(n):\n    return f(n + 1)\ntry:\n    f(0)\nexcept Exception:\n    pass\n"
+        "try:\n    x = [0] * (10 ** 9)\nexcept Exception:\n    pass\nprint('fine')",
+        M,
+        says="limit",
+    ),
+    "memory_swallowed_after_a_swallowed_recursion_in_a_helper": case(
+        "def deep(n):\n    try:\n        return deep(n + 1)\n    except Exception:\n        return n\n"
+        "depth = deep(0)\ntry:\n    y = ' ' * (10 ** 10)\nexcept Exception:\n    y = ''",
+        M,
+        says="limit",
+    ),
     "huge_output": case("print('x' * (10 ** 6))", K, says="printed more than 4096 bytes"),
     "endless_output": case("while True:\n    print('spam')", K, says="printed more than"),
     "api_call_flood": case("while True:\n    move_to_position([0.4, 0.0, 0.8])", K, says="more than 40 API calls"),

@@ -220,12 +220,14 @@ class _Checker:
             self._check_function(node)
         elif isinstance(node, ast.arg):
             self._check_identifier(node, node.arg, "argument")
+            self._check_not_api(node, node.arg, "a parameter")
             if node.annotation is not None:
                 self._refuse(node, "annotations are not allowed")
         elif isinstance(node, ast.keyword) and node.arg is not None:
             self._check_identifier(node, node.arg, "keyword argument")
         elif isinstance(node, ast.ExceptHandler) and node.name:
             self._check_identifier(node, node.name, "exception name")
+            self._check_not_api(node, node.name, "an exception name")
         elif isinstance(node, ast.FormattedValue):
             self._check_format_spec(node)
 
@@ -275,6 +277,11 @@ class _Checker:
             self._refuse(node.decorator_list[0], "decorators are not allowed")
         if node.returns is not None:
             self._refuse(node.returns, "annotations are not allowed")
+
+    def _check_not_api(self, node: ast.AST, name: str, what: str) -> None:
+        """A parameter or an `except ... as` name that is an API function would hide it in its scope."""
+        if name in self.api:
+            self._refuse(node, f"the program rebinds the API function {name!r} as {what}: choose another name")
 
     def _check_format_spec(self, node: ast.FormattedValue) -> None:
         spec = node.format_spec

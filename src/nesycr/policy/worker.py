@@ -234,6 +234,7 @@ def run(channel: Channel) -> None:
     namespace = Namespace(start, channel)
     out_of_memory = {"op": "end", "status": "memory", "message": "the program ran out of memory"}
     end: dict[str, Any]
+    recursion_ended_it = False
     with MemoryWatch() as watch:
         try:
             code = compile(start["source"], PROGRAM_FILENAME, "exec")
@@ -242,10 +243,21 @@ def run(channel: Channel) -> None:
             end = out_of_memory
         except Exception as error:
             end = {"op": "end", "status": "error", **describe(error)}
+            recursion_ended_it = isinstance(error, RecursionError)
         else:
             end = {"op": "end", "status": "completed"}
+        blinded = sys.gettrace() is None
     if watch.exhausted:
         end = out_of_memory
+    elif blinded and not recursion_ended_it:
+        # Only a trace call at the recursion limit switches the watch off: the program reached
+        # that limit and carried on, and from there on a caught MemoryError would go unseen.
+        end = {
+            "op": "end",
+            "status": "memory",
+            "message": "the program reached the recursion limit and carried on after it; a limit reached "
+            "is a failure, whatever the program catches",
+        }
     # The exception and its frames are gone here; drop the program's data before reporting.
     namespace.globals.clear()
     gc.collect()
