@@ -194,3 +194,39 @@ def test_a_torn_or_odd_run_json_is_a_clear_error_on_resume(tmp_path):
     (run / "run.json").mkdir()
     with pytest.raises(BenchError, match=r"run\.json cannot be read"):
         run_bench(make_jobs(1), run, workers=0, resume=True, function=FAKE, show_progress=False)
+
+
+def _session_members(sid: int) -> list[str]:
+    members = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                if os.getsid(int(entry.name)) == sid:
+                    members.append((entry / "cmdline").read_bytes().replace(b"\0", b" ").decode()[:120])
+            except (ProcessLookupError, PermissionError, FileNotFoundError):
+                continue
+    return members
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc; the parent-death signal is Linux's")
+def test_no_process_of_a_run_outlives_a_sigkill_of_its_parent(tmp_path):
+    run = tmp_path / "run"
+    script = (
+        "from pathlib import Path\n"
+        "from tests.bench.test_runner import make_jobs, FAKE\n"
+        "from nesycr.bench.runner import run_bench\n"
+        f"run_bench(make_jobs(20), Path({str(run)!r}), workers=2, function=FAKE, show_progress=False)\n"
+    )
+    env = {**os.environ, "FAKE_EPISODE_SECONDS": "0.5"}
+    parent = subprocess.Popen([sys.executable, "-c", script], cwd=ROOT, env=env, start_new_session=True)
+    deadline = time.monotonic() + 60
+    while not (run / "results.jsonl").exists() or not (run / "results.jsonl").read_text():
+        assert time.monotonic() < deadline, "the run never wrote a line"
+        time.sleep(0.1)
+    assert len(_session_members(parent.pid)) >= 3, "the premise: the parent, its workers and the resource tracker"
+    os.kill(parent.pid, signal.SIGKILL)
+    parent.wait()
+    deadline = time.monotonic() + 20
+    while _session_members(parent.pid) and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert not _session_members(parent.pid), _session_members(parent.pid)
