@@ -215,3 +215,81 @@ def test_the_key_is_sent_as_a_bearer_token(server: HTTPServer, fake: FakeVLM) ->
         settings, endpoint=Endpoint(settings, ChatClient(settings, environ={"MY_KEY": "sk-test"}))
     ).label_transition(transition_request())
     assert seen == ["Bearer sk-test"]
+
+
+def _dripping(text: str, chunks: int, gap: float):  # type: ignore[no-untyped-def]
+    """A valid answer sent in `chunks` pieces `gap` seconds apart: each read succeeds, the whole is slow."""
+    import time
+
+    from werkzeug import Response
+
+    body = completion(text).get_data()
+    size = -(-len(body) // chunks)
+
+    def pieces():  # type: ignore[no-untyped-def]
+        for start in range(0, len(body), size):
+            time.sleep(gap)
+            yield body[start : start + size]
+
+    return lambda _body, _request: Response(pieces(), content_type="application/json", direct_passthrough=True)
+
+
+def test_a_server_that_drips_its_body_is_cut_off_at_the_deadline(server: HTTPServer, fake: FakeVLM) -> None:
+    import time
+
+    fake.queue(_dripping(LABEL, chunks=15, gap=0.3))
+    reasoner = reasoner_for(settings_for(server, timeout_s=1.0, max_retries=0))
+    started = time.monotonic()
+    with pytest.raises(EndpointError, match=r"deadline of 1 s"):
+        reasoner.label_transition(transition_request())
+    assert time.monotonic() - started < 3.0, "not the 4.5 s the drip takes: the deadline is for the whole answer"
+
+
+def test_after_a_cut_off_request_the_next_one_is_served(server: HTTPServer, fake: FakeVLM) -> None:
+    fake.queue(_dripping(LABEL, chunks=10, gap=0.3), LABEL)
+    reasoner = reasoner_for(settings_for(server, timeout_s=1.0, max_retries=1))
+    assert reasoner.label_transition(transition_request()).name == "GraspRedCube"
+
+
+def _raw(body: bytes):  # type: ignore[no-untyped-def]
+    from werkzeug import Response
+
+    return lambda _body, _request: Response(body, content_type="application/json")
+
+
+@pytest.mark.parametrize(
+    "body",
+    [
+        b'{"id": "x", "choices": "nope"}',
+        b'{"id": "x", "choices": ["nope"]}',
+        b'{"id": "x", "choices": [{"index": 0}]}',
+        b'{"id": "x", "choices": [{"index": 0, "message": null}]}',
+        b'{"id": "x", "choices": [\xff\xfe]}',
+        b"not json at all",
+        b"",
+    ],
+    ids=["choices_a_string", "choice_a_string", "no_message", "null_message", "invalid_utf8", "not_json", "empty"],
+)
+def test_a_broken_body_is_a_retried_fault_never_a_traceback(server: HTTPServer, fake: FakeVLM, body: bytes) -> None:
+    fake.queue(_raw(body), LABEL)
+    assert reasoner_for(settings_for(server)).label_transition(transition_request()).name == "GraspRedCube"
+
+
+def test_token_counts_that_are_not_numbers_count_as_unknown(server: HTTPServer, fake: FakeVLM) -> None:
+    answer = json.loads(completion(LABEL).get_data())
+    answer["usage"] = {"prompt_tokens": "lots", "completion_tokens": -3}
+    fake.queue(_raw(json.dumps(answer).encode()))
+    reasoner = reasoner_for(settings_for(server))
+    assert reasoner.label_transition(transition_request()).name == "GraspRedCube"
+    assert reasoner.usage()["label_transition"].input_tokens == 0
+
+
+def test_a_cache_dir_that_is_a_file_is_a_clear_error(tmp_path: Path) -> None:
+    from nesycr.reasoning.llm.cache import ResponseCache
+    from nesycr.reasoning.llm.settings import CacheMode
+
+    target = tmp_path / "a_file"
+    target.write_text("x")
+    for mode in (CacheMode.READ_WRITE, CacheMode.REPLAY):
+        with pytest.raises(ConfigError, match=r"is a file, not a folder"):
+            ResponseCache(target, mode)

@@ -16,7 +16,7 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-from nesycr.errors import ReasonerError, ReplayMissError
+from nesycr.errors import ConfigError, ReasonerError, ReplayMissError
 from nesycr.reasoning.llm.request import ChatReply, ChatRequest, Rejection, canonical_json
 from nesycr.reasoning.llm.settings import CacheMode
 
@@ -32,6 +32,15 @@ class ResponseCache:
             raise ReasonerError("a ResponseCache is for modes 'read-write' and 'replay'; with 'off' make none")
         self.directory = Path(directory)
         self.mode = mode
+        if self.directory.exists() and not self.directory.is_dir():
+            raise ConfigError(f"cache_dir {self.directory} is a file, not a folder; point it at a folder")
+        if mode is CacheMode.READ_WRITE:
+            try:
+                self.directory.mkdir(parents=True, exist_ok=True)
+            except OSError as exc:
+                raise ConfigError(
+                    f"cache_dir {self.directory} cannot be created ({exc.strerror}); point it at a writable folder"
+                ) from None
         if mode is CacheMode.REPLAY and not self.directory.is_dir():
             raise ReplayMissError(
                 f"replay cache folder {self.directory} does not exist: point cache_dir at the folder "

@@ -10,9 +10,11 @@ the caller can fall back. Everything else is an `EndpointError` that says what t
 
 from __future__ import annotations
 
+import contextlib
 import email.utils
 import math
 import os
+import threading
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
@@ -24,6 +26,14 @@ from nesycr.reasoning.llm.request import ChatReply, ChatRequest, Rejection
 from nesycr.reasoning.llm.settings import LLMSettings, OutputMode
 
 FORMAT_WORDS = ("response_format", "json_schema", "json_object", "schema", "json", "structured", "grammar")
+
+
+DEADLINE_GRACE_S = 0.5
+"""Beyond `timeout_s`, the time the SDK gets to report its own read timeout before the deadline cuts in."""
+
+
+class _DeadlinePassed(Exception):
+    """The request ran past its overall deadline."""
 
 
 @dataclass(frozen=True)
@@ -72,11 +82,10 @@ class ChatClient:
 
     def send(self, request: ChatRequest) -> ChatReply | Rejection:
         """The answer, or the server's refusal of part of the request; `EndpointError` otherwise."""
-        client = self._client()
         start = self._clock()
         faults: list[str] = []
         for attempt in range(self.settings.max_retries + 1):
-            outcome = self._attempt(client, request)
+            outcome = self._attempt(self._client(), request)
             if not isinstance(outcome, _Fault):
                 if isinstance(outcome, ChatReply):
                     return ChatReply(
@@ -108,14 +117,47 @@ class ChatClient:
         import openai
 
         try:
-            completion = client.chat.completions.create(**request.body())
+            completion = self._within_deadline(client, request)
+        except _DeadlinePassed:
+            return _Fault(
+                f"no complete answer within the deadline of {self.settings.timeout_s:g} s (the server sent "
+                "nothing, or its body too slowly)"
+            )
         except openai.APITimeoutError:
             return _Fault(f"no answer within the read timeout of {self.settings.timeout_s:g} s")
         except openai.APIConnectionError as exc:
             return _Fault(f"connection failed or dropped ({_cause(exc)})")
         except openai.APIStatusError as exc:
             return self._status(exc, request)
+        except ValueError as exc:  # UnicodeDecodeError and JSONDecodeError among them
+            return _Fault(f"the server's body could not be read as JSON text ({writable(str(exc))})")
         return _reply(completion)
+
+    def _within_deadline(self, client: Any, request: ChatRequest) -> Any:
+        """The SDK's call, cut off at `timeout_s` in all: its read timeout restarts with every chunk.
+
+        The call runs on a helper thread; past the deadline the SDK client is closed, which ends
+        the helper's read, and a fresh client is built for the next request.
+        """
+        box: dict[str, Any] = {}
+
+        def call() -> None:
+            try:
+                box["value"] = client.chat.completions.create(**request.body())
+            except BaseException as exc:  # handed to the caller's thread as it is
+                box["error"] = exc
+
+        helper = threading.Thread(target=call, name="nesycr-llm-request", daemon=True)
+        helper.start()
+        helper.join(self.settings.timeout_s + DEADLINE_GRACE_S)
+        if helper.is_alive():
+            self._sdk = None
+            with contextlib.suppress(Exception):  # the deadline's verdict stands whatever closing says
+                client.close()
+            raise _DeadlinePassed
+        if "error" in box:
+            raise box["error"]
+        return box["value"]
 
     def _status(self, exc: Any, request: ChatRequest) -> Rejection | _Fault:
         status = int(exc.status_code)

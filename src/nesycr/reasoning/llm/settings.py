@@ -68,7 +68,8 @@ class LLMSettings(BaseModel):
     api_key: SecretStr | None = None
     api_key_env: str = "OPENAI_API_KEY"
     timeout_s: float = Field(180.0, gt=0)
-    """Read timeout of one request; a reasoning model may think for minutes."""
+    """How long one request may take in all, its answer's last byte included (a reasoning model
+    may think for minutes); a server that trickles its body is cut off at this deadline too."""
     connect_timeout_s: float = Field(10.0, gt=0)
     max_retries: int = Field(4, ge=0, le=20)
     """Retries of one request after a 429, a 5xx, a timeout or a dropped connection."""
