@@ -230,3 +230,16 @@ def test_no_process_of_a_run_outlives_a_sigkill_of_its_parent(tmp_path):
     while _session_members(parent.pid) and time.monotonic() < deadline:
         time.sleep(0.2)
     assert not _session_members(parent.pid), _session_members(parent.pid)
+
+
+@pytest.mark.parametrize("workers", [0, 2])
+def test_a_run_stops_starting_episodes_at_its_time_limit_and_resume_finishes_it(tmp_path, monkeypatch, workers):
+    monkeypatch.setenv("FAKE_EPISODE_SECONDS", "0.3")
+    run = tmp_path / "run"
+    jobs = make_jobs(10)
+    with pytest.raises(BenchError, match=r"time limit of 1 s was reached: \d+ of 20 episodes are done"):
+        run_bench(jobs, run, workers=workers, function=FAKE, show_progress=False, time_limit_s=1.0)
+    done = len(lines(run))
+    assert 1 <= done < 20
+    run_bench(jobs, run, workers=workers, resume=True, function=FAKE, show_progress=False)
+    assert len(lines(run)) == 20

@@ -91,6 +91,9 @@ def _cases(f: dict[str, Path], tmp: Path) -> list[tuple[str, list[str]]]:
         add("bench", "--configs", good, "--episodes", value, "--out", str(tmp / "e"))
     for value in ("0", "-5", "nan", "inf", "-inf", "x"):
         add("bench", "--configs", good, "--episode-timeout", value, "--out", str(tmp / "t"))
+    for value in ("0", "-1", "nan", "soon"):
+        add("bench", "--configs", good, "--time-limit", value, "--out", str(tmp / "tl"))
+        add("run", "--config", good, "--time-limit", value, "--out", str(tmp / "o"))
     for option in ("--method", "--reasoner", "--category"):
         for value in ("bogus", "", "NESYCR"):
             add("run", "--config", good, option, value, "--out", str(tmp / "o"))

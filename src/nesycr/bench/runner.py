@@ -183,13 +183,28 @@ def run_bench(
     episode_timeout: float | None = DEFAULT_EPISODE_TIMEOUT,
     show_progress: bool = True,
     on_result: Callable[[EpisodeResult], None] | None = None,
+    time_limit_s: float | None = None,
 ) -> list[EpisodeResult]:
-    """Run every job not yet in the run folder; return all results of the run in file order."""
+    """Run every job not yet in the run folder; return all results of the run in file order.
+
+    With `time_limit_s`, no episode starts once that many seconds have passed (those running
+    finish, each within its own timeout); the run then ends with a `BenchError` that says how
+    far it got, and `resume` runs the rest.
+    """
     keys = [j.key for j in jobs]
     if len(set(keys)) != len(keys):
         raise BenchError("the job list repeats an episode; each (config, episode, seed, method) runs once")
+    stop_at = None if time_limit_s is None else time.monotonic() + time_limit_s
     with run_lock(run_dir):
-        return _run_locked(jobs, run_dir, workers, resume, function, episode_timeout, show_progress, on_result)
+        results = _run_locked(
+            jobs, run_dir, workers, resume, function, episode_timeout, show_progress, on_result, stop_at
+        )
+    if stop_at is not None and len(results) < len(jobs):
+        raise BenchError(
+            f"the time limit of {time_limit_s:g} s was reached: {len(results)} of {len(jobs)} episodes are done "
+            f"and recorded in {run_dir}; run again with --resume for the rest"
+        )
+    return results
 
 
 def _run_locked(
@@ -201,6 +216,7 @@ def _run_locked(
     episode_timeout: float | None,
     show_progress: bool,
     on_result: Callable[[EpisodeResult], None] | None,
+    stop_at: float | None,
 ) -> list[EpisodeResult]:
     log = prepare_run(run_dir, jobs, function, resume)
     pending = [j for j in jobs if j.key not in log]
@@ -233,9 +249,11 @@ def _run_locked(
         task = progress.add_task("episodes", total=len(jobs), completed=done_before, sr="-")
         if workers <= 0:
             for job in pending:
+                if _past(stop_at):
+                    break
                 record(guarded_call(function, job, episode_timeout))
         else:
-            _run_in_pool(pending, function, workers, record, episode_timeout)
+            _run_in_pool(pending, function, workers, record, episode_timeout, stop_at)
     return read_results(run_dir / "results.jsonl")[0]
 
 
@@ -245,13 +263,15 @@ def _run_in_pool(
     workers: int,
     record: Callable[[EpisodeResult], None],
     timeout: float | None,
+    stop_at: float | None = None,
 ) -> None:
     queue = deque(pending)
     suspects: set[str] = set()
-    while queue:
+    while queue and not _past(stop_at):
         # A job that was in flight when a worker died runs alone next, so a second death is its own.
         solo = queue[0].key in suspects
-        broken = _drain(queue, function, 1 if solo else min(workers, len(queue)), record, solo, timeout)
+        size = 1 if solo else min(workers, len(queue))
+        broken = _drain(queue, function, size, record, solo, timeout, stop_at)
         for job in reversed(broken):
             if job.key in suspects:
                 message = "the worker process died running this episode"
@@ -261,6 +281,10 @@ def _run_in_pool(
                 queue.appendleft(job)
 
 
+def _past(stop_at: float | None) -> bool:
+    return stop_at is not None and time.monotonic() >= stop_at
+
+
 def _drain(
     queue: deque[EpisodeJob],
     function: str,
@@ -268,6 +292,7 @@ def _drain(
     record: Callable[[EpisodeResult], None],
     solo: bool,
     timeout: float | None,
+    stop_at: float | None = None,
 ) -> list[EpisodeJob]:
     """Run jobs from the queue until it is empty (or one job, when solo); return the jobs lost
     to a broken pool."""
@@ -282,7 +307,7 @@ def _drain(
             """Submit up to the pool's size. A pool that broke meanwhile refuses the job, which goes
             back to the queue unrun (not a suspect); the in-flight futures then report the break."""
             nonlocal budget
-            while queue and len(in_flight) < size and budget:
+            while queue and len(in_flight) < size and budget and not _past(stop_at):
                 job = queue.popleft()
                 try:
                     future = pool.submit(guarded_call, function, job, timeout)

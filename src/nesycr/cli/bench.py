@@ -40,6 +40,10 @@ def bench_command(
     episode_timeout: Annotated[
         float, typer.Option(help="Seconds before a hung episode is stopped and recorded as failed.")
     ] = DEFAULT_EPISODE_TIMEOUT,
+    time_limit: Annotated[
+        float | None,
+        typer.Option(help="Seconds for the whole run: no episode starts after them; --resume continues."),
+    ] = None,
     reasoner: Annotated[str, typer.Option(help="offline or llm.")] = "offline",
     model: Annotated[str | None, typer.Option(help="Model name for --reasoner llm.")] = None,
     base_url: Annotated[str | None, typer.Option(help="OpenAI-compatible endpoint for --reasoner llm.")] = None,
@@ -60,6 +64,8 @@ def bench_command(
     check_method(method)
     check_reasoner(reasoner)
     check_seconds(episode_timeout, "--episode-timeout")
+    if time_limit is not None:
+        check_seconds(time_limit, "--time-limit")
     seed_list = [check_seed(s, "--seeds") for s in _ints(seeds, "--seeds")]
     if not seed_list:
         raise typer.BadParameter("--seeds names no seed; give at least one, e.g. --seeds 0")
@@ -90,7 +96,9 @@ def bench_command(
             raise typer.BadParameter(f"--episodes {episodes} selects no episode; the configs' ids are {shown}")
         n_workers = (os.cpu_count() or 1) if workers < 0 else workers
         console.print(f"{len(jobs)} episodes, {n_workers} worker(s), results in {out}/results.jsonl")
-        results = run_bench(jobs, out, workers=n_workers, resume=resume, episode_timeout=episode_timeout)
+        results = run_bench(
+            jobs, out, workers=n_workers, resume=resume, episode_timeout=episode_timeout, time_limit_s=time_limit
+        )
     except NesycrError as exc:
         console.print(f"[red]error:[/] {exc}")
         raise typer.Exit(2) from exc

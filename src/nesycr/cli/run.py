@@ -11,7 +11,7 @@ from rich.console import Console
 from rich.syntax import Syntax
 from rich.table import Table
 
-from nesycr.cli.choices import check_folder, check_method, check_reasoner, check_seed, parse_cell
+from nesycr.cli.choices import check_folder, check_method, check_reasoner, check_seconds, check_seed, parse_cell
 from nesycr.errors import NesycrError
 from nesycr.vocabulary import Cell
 
@@ -132,14 +132,19 @@ def run_command(
     replay: Annotated[bool, typer.Option(help="Answer LLM calls from the cache only; fail on a miss.")] = False,
     out: Annotated[Path, typer.Option(help="Output folder.")] = Path("runs/demo"),
     demo_dir: Annotated[Path | None, typer.Option(help="Reuse/record demonstrations here.")] = None,
+    time_limit: Annotated[float | None, typer.Option(help="Seconds the episode may take in all.")] = None,
 ) -> None:
     """Record (or load) the demonstration, adapt it to the target, write the program, run it, judge it."""
     from nesycr.bench.episode import execute_episode
+    from nesycr.bench.runner import EpisodeTimeout
+    from nesycr.bench.runner import time_limit as time_limit_of
 
     console = Console()
     check_method(method)
     check_reasoner(reasoner)
     check_seed(seed, "--seed")
+    if time_limit is not None:
+        check_seconds(time_limit, "--time-limit")
     check_folder(out, "--out")
     if demo_dir is not None:
         check_folder(demo_dir, "--demo-dir")
@@ -155,8 +160,12 @@ def run_command(
         options["cache_mode"] = "replay"
     try:
         job = _job(config, cell, episode, seed, method, reasoner, options, out, demo_dir)
-        with console.status("running the episode (demonstration, adaptation, synthesis, execution)..."):
+        working = console.status("running the episode (demonstration, adaptation, synthesis, execution)...")
+        with working, time_limit_of(time_limit):
             run = execute_episode(job, render=True)
+    except EpisodeTimeout:
+        console.print(f"[red]error:[/] the episode ran past --time-limit {time_limit:g} s and was stopped")
+        raise typer.Exit(2) from None
     except NesycrError as exc:
         console.print(f"[red]error:[/] {exc}")
         raise typer.Exit(2) from exc
