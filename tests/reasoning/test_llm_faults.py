@@ -293,3 +293,14 @@ def test_a_cache_dir_that_is_a_file_is_a_clear_error(tmp_path: Path) -> None:
     for mode in (CacheMode.READ_WRITE, CacheMode.REPLAY):
         with pytest.raises(ConfigError, match=r"is a file, not a folder"):
             ResponseCache(target, mode)
+
+
+SURROGATE_JUNK = ["\ud800", '{"name": "Grasp\ud800Cube"}', "```python\nraise ValueError('\udcff')\n```"]
+
+
+@pytest.mark.parametrize("junk", SURROGATE_JUNK)
+def test_an_answer_with_lone_surrogates_is_reasked_never_a_crash(server: HTTPServer, fake: FakeVLM, junk: str) -> None:
+    fake.queue(lambda body, request: completion(junk), LABEL)
+    reasoner = reasoner_for(settings_for(server))
+    assert reasoner.label_transition(transition_request()).name == "GraspRedCube"
+    assert reasoner.usage()["label_transition"].reasks == 1
