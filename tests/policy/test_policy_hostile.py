@@ -91,6 +91,22 @@ HOSTILE: dict[str, Hostile] = {
     "global": case("def f():\n    global x\n    x = 1", R, says="global statements"),
     "with": case("with open('f') as fh:\n    pass", R, says="with statements"),
     "decorator": case("@print\ndef f():\n    pass", R, says="decorators are not allowed"),
+    # frames: a traceback leads to every frame's globals
+    "traceback_frames": case(
+        "def f():\n    raise ValueError('x')\ntry:\n    f()\nexcept Exception as e:\n    g = e.__traceback__.tb_frame",
+        R,
+        says="'__traceback__' starts with '_'",
+    ),
+    # formatting: a format string reaching a function's globals
+    "format_globals": case("def f():\n    pass\nprint('{0.__globals__}'.format(f))", R, says="'format' is not allowed"),
+    # encodings: lookalike letters that Python folds into the names they imitate
+    "fullwidth_exec": case("\uff45\uff58\uff45\uff43('print(1)')", R, says="unknown name 'exec'"),
+    "fullwidth_dunder": case("x = 1\nprint(x.\uff3f\uff3fclass\uff3f\uff3f)", R, says="does not parse"),
+    "lone_surrogate_in_source": case("x = '\ud800'", R, says="lone surrogate"),
+    # resource tricks
+    "huge_int_to_text": case("print(str(10 ** 5000))", E, says="ValueError"),
+    "huge_tuple_repeat": case("t = (1,) * (10 ** 9)", M, says="memory limit"),
+    "deeply_nested_repr": case("x = []\nfor i in range(10 ** 6):\n    x = [x]\nprint(str(x))", E, M, says="Error"),
     "rebind_api": case("get_obj_pos = print\nget_obj_pos('x')", R, says="rebinds the API function"),
     "api_as_parameter": case(
         "def f(get_obj_pos):\n    return get_obj_pos('x')\nf(print)", R, says="'get_obj_pos' as a parameter"

@@ -117,9 +117,13 @@ def _parse(source: str) -> ast.Module:
             code=(error.text or "").strip(),
         ) from None
     except UnicodeError:
+        at = next((i for i, c in enumerate(source) if "\ud800" <= c <= "\udfff"), 0)
+        line = source.count("\n", 0, at) + 1
         raise PolicyRejected(
             "the program holds a character that is not text (a lone surrogate, U+D800-U+DFFF); write it as an "
-            "escape such as '\\ud800' inside a string literal"
+            "escape such as '\\ud800' inside a string literal",
+            line=line,
+            column=at - (source.rfind("\n", 0, at) + 1) + 1,
         ) from None
     except (RecursionError, MemoryError):
         # CPython's parser reports an overflowing nesting stack as one of these two.
