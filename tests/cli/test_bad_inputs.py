@@ -151,3 +151,18 @@ def test_every_bad_input_exits_non_zero_with_a_line_and_no_traceback(
         if done.returncode == 0 or "Traceback" in text or not text.strip():
             bad.append(f"{name}: exit {done.returncode}\n{text[-600:]}")
     assert not bad, "\n\n".join(bad)
+
+
+@pytest.mark.parametrize("command", ["run", "bench"])
+def test_the_llm_reasoner_without_a_key_is_refused_before_any_work(tmp_path: Path, command: str) -> None:
+    env = {k: v for k, v in os.environ.items() if k not in ("OPENAI_API_KEY", "OPENAI_BASE_URL", "NESYCR_LLM_BASE_URL")}
+    out = tmp_path / "out"
+    args = ["--reasoner", "llm", "--out", str(out)]
+    if command == "bench":
+        args += ["--configs", str(ROOT / ".." / "shared" / "benchmark" / "official-configs" / "obst_low.json")]
+    done = subprocess.run(
+        [str(Path(sys.executable).parent / "nesycr"), command, *args], env=env, capture_output=True, text=True
+    )
+    assert done.returncode != 0 and "no API key" in done.stdout + done.stderr
+    assert "Traceback" not in done.stdout + done.stderr
+    assert not list(out.rglob("manifest.json")), "no demonstration was recorded"

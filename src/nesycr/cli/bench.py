@@ -57,6 +57,7 @@ def bench_command(
     from nesycr.bench.metrics import compute_metrics
     from nesycr.bench.plan import load_configs, plan_jobs
     from nesycr.bench.runner import run_bench
+    from nesycr.reasoning.registry import make_reasoner
 
     console = Console()
     if grid == (configs is not None):
@@ -80,6 +81,7 @@ def bench_command(
     if replay:
         options["cache_mode"] = "replay"
     try:
+        make_reasoner(reasoner, **options)  # a missing key or a bad setting fails here, before any work
         files = load_configs(configs, grid_seed=grid_seed, cell=cell)
         jobs = plan_jobs(
             files,

@@ -138,6 +138,7 @@ def run_command(
     from nesycr.bench.episode import execute_episode
     from nesycr.bench.runner import EpisodeTimeout
     from nesycr.bench.runner import time_limit as time_limit_of
+    from nesycr.reasoning.registry import make_reasoner
 
     console = Console()
     check_method(method)
@@ -159,6 +160,7 @@ def run_command(
     if replay:
         options["cache_mode"] = "replay"
     try:
+        make_reasoner(reasoner, **options)  # a missing key or a bad setting fails here, before any work
         job = _job(config, cell, episode, seed, method, reasoner, options, out, demo_dir)
         working = console.status("running the episode (demonstration, adaptation, synthesis, execution)...")
         with working, time_limit_of(time_limit):
