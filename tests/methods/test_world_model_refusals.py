@@ -38,6 +38,17 @@ def _rolled_while_grasping() -> Scene:
     return s.carry("orange", "hinge_body").drop("orange", "hinge_body")
 
 
+def _knocked_shut_while_carrying() -> Scene:
+    """The carried apple's arm knocks the open lid shut on the way to the box: no handle is held."""
+    s = Scene(HINGE, [*HINGE_FACTS, "(Open hinge_lid)", "(OnTopOf apple floor)", "(OnTopOf orange floor)"])
+    s.pick("apple")
+    s._step(["(OverOf apple hinge_body)", "(Closed hinge_lid)"], ["(OnTopOf apple floor)", "(Open hinge_lid)"])
+    return s._step(
+        ["(OnTopOf apple hinge_lid)", "(GripperOpen)"],
+        ["(OverOf apple hinge_body)", "(GripperHolding apple)", "(GripperClosed)"],
+    )
+
+
 def _spec(states: tuple[State, ...], objects: tuple[str, ...], refusals: tuple[Refusal, ...] = ()) -> TaskSpecification:
     model = build_world_model(states, objects, "do the task", OfflineReasoner(), refusals=refusals)
     return TaskSpecification(
@@ -99,3 +110,16 @@ def test_refusals_of_operators_the_model_does_not_have_change_nothing() -> None:
         states, objects, "do the task", OfflineReasoner(), refusals=(Refusal("NoSuchOperator", "x"),)
     )
     assert again.operators == plain.operators and not again.repairs
+
+
+def test_a_lid_closed_with_no_handle_held_is_refused_then_relabelled_as_the_carry_alone() -> None:
+    demo = _knocked_shut_while_carrying()
+    states, objects = tuple(demo.states), demo.objects
+    refused = _refusal(states, objects)
+    assert "which is no handle" in refused.reason
+    refusal = Refusal(refused.operator, refused.reason, refused.effects)
+    model = build_world_model(states, objects, "do the task", OfflineReasoner(), refusals=(refusal,))
+    assert [r.kind for r in model.repairs] == ["relabelled"]
+    carry = next(op for op in model.operators if atoms("(OverOf apple hinge_body)") <= op.add)
+    assert not any(a.predicate in ("Open", "Closed") for a in carry.add | carry.delete)
+    synthesise(_spec(states, objects, (refusal,)), OfflineReasoner())

@@ -412,6 +412,11 @@ class _Writer:
         if opened and closed:
             raise ReasonerError(f"operator {op.name}: it makes {part} both open and closed")
         handle = self.tool.held
+        if handle is not None and handle not in self.handles:
+            raise ReasonerError(
+                f"operator {op.name}: it makes ({'Closed' if closed else 'Open'} {part}) while the tool holds "
+                f"{handle}, which is no handle: a lid or drawer moves only by its handle"
+            )
         if handle is None and self.tool.near is not None and self.tool.near in self.handles:
             handle = self.tool.near
             step.lines.append(f'{GRASP_HANDLE[self.embodiment]}("{handle}")')

@@ -52,7 +52,17 @@ def goal_of(op: Operator, obj: str, relations: Sequence[Atom], *, allow_over: bo
 
 
 def handles_of(procedure: Sequence[Operator], family: Family) -> frozenset[str]:
-    """Objects held (or, failing that, approached) while an operator opened or closed something."""
+    """Objects held (or, failing that, approached) while an operator opened or closed something.
+
+    An object that rests on, in or over anything is free, not a handle (its joint carries a
+    handle): a fruit held while a lid was knocked shut did not shut it.
+    """
+    free = {
+        a.args[0]
+        for op in procedure
+        for a in (*op.add, *op.delete, *op.positive_preconditions)
+        if a.predicate in ("OnTopOf", "InsideOf", "OverOf")
+    }
     held: str | None = None
     near: str | None = None
     found: set[str] = set()
@@ -61,7 +71,8 @@ def handles_of(procedure: Sequence[Operator], family: Family) -> frozenset[str]:
         held = next(iter(arguments(op.add, family.hold)), held)
         if any(a.predicate in OPENNESS for a in op.add):
             if held is not None:
-                found.add(held)
+                if held not in free:
+                    found.add(held)
             elif near is not None:
                 found.add(near)
         if arguments(op.delete, family.hold) or Atom(family.free) in op.add:
