@@ -9,6 +9,7 @@ import pytest
 from typer.testing import CliRunner
 
 from nesycr.cli.main import app
+from tests.bench.test_page import check_episode_page
 
 CONFIGS = Path(__file__).resolve().parents[2] / ".." / "shared" / "benchmark" / "official-configs"
 runner = CliRunner()
@@ -25,6 +26,8 @@ def test_run_on_the_embedded_defaults(tmp_path: Path) -> None:
     assert any(line.startswith("-") for line in diff) and any(line.startswith("+") for line in diff), diff
     for name in ("specification.json", "program.py", "result.json", "outcome.json", "before_top.png", "after_top.png"):
         assert (out / name).is_file(), name
+    page = check_episode_page(out)
+    assert {"inserted", "deleted", "rewritten"} & {row[0] for row in page.rows if row}
 
 
 def test_run_refuses_episode_without_config(tmp_path: Path) -> None:

@@ -18,6 +18,7 @@ from typing import TypeVar
 
 from nesycr.bench import stages
 from nesycr.bench.jobs import EpisodeJob
+from nesycr.bench.page import episode_page
 from nesycr.bench.results import EpisodeResult, ErrorRecord, SubtaskResult, dump_json
 from nesycr.bench.timing import Stopwatch, TimedReasoner
 from nesycr.env.config import Side
@@ -183,7 +184,7 @@ def _execute_episode(job: EpisodeJob, limits: Limits | None, render: bool, scrat
 
 
 def write_artifacts(run: EpisodeRun, folder: Path) -> dict[str, Path]:
-    """specification.json, program.py, result.json, outcome.json and the before/after views."""
+    """specification.json, program.py, result.json, outcome.json, the before/after views and index.html."""
     if run.result is None:
         raise BenchError("write_artifacts needs a finished episode")
     folder.mkdir(parents=True, exist_ok=True)
@@ -202,6 +203,8 @@ def write_artifacts(run: EpisodeRun, folder: Path) -> dict[str, Path]:
     for name, png in run.images.items():
         files[name] = folder / f"{name}.png"
         files[name].write_bytes(png)
+    files["page"] = folder / "index.html"
+    files["page"].write_text(episode_page(run, files), encoding="utf-8")
     return files
 
 

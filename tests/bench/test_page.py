@@ -1,0 +1,101 @@
+"""The episode page: every link resolves, the diff is the adaptation's, the raising line is named, nothing is remote."""
+
+from __future__ import annotations
+
+import json
+from html.parser import HTMLParser
+from pathlib import Path
+
+from nesycr.bench.episode import EpisodeRun, write_artifacts
+from nesycr.bench.page import procedure_changes
+from nesycr.embodiment import Embodiment
+from nesycr.methods.specification import TaskSpecification
+from nesycr.methods.synthesis import Program
+from nesycr.policy.outcome import PolicyOutcome, PolicyStatus
+from tests.bench.test_stages import JOB
+
+
+class _Page(HTMLParser):
+    def __init__(self) -> None:
+        super().__init__()
+        self.links: list[str] = []
+        self.rows: list[list[str]] = []
+        self._table: str | None = None
+        self._cell: list[str] | None = None
+        self.raised: list[str] = []
+        self._in_raised = False
+
+    def handle_starttag(self, tag: str, attrs: list[tuple[str, str | None]]) -> None:
+        values = dict(attrs)
+        for key in ("src", "href"):
+            if values.get(key):
+                self.links.append(str(values[key]))
+        if tag == "table":
+            self._table = values.get("id")
+        if tag == "tr" and self._table == "diff":
+            self.rows.append([])
+        if tag == "td" and self._table == "diff":
+            self._cell = []
+        if tag == "span" and values.get("class") == "raised":
+            self._in_raised = True
+
+    def handle_endtag(self, tag: str) -> None:
+        if tag == "td" and self._cell is not None:
+            self.rows[-1].append("".join(self._cell))
+            self._cell = None
+        if tag == "table":
+            self._table = None
+        if tag == "span":
+            self._in_raised = False
+
+    def handle_data(self, data: str) -> None:
+        if self._cell is not None:
+            self._cell.append(data)
+        if self._in_raised:
+            self.raised.append(data)
+
+
+def check_episode_page(folder: Path) -> _Page:
+    """What every page must satisfy, for a folder `nesycr run` wrote."""
+    page = _Page()
+    page.feed((folder / "index.html").read_text(encoding="utf-8"))
+    for link in page.links:
+        assert "://" not in link and not link.startswith("//"), f"the page loads {link} from outside"
+        if not link.startswith("#"):
+            assert (folder / link).is_file(), f"the page links {link}, which is not there"
+    spec = json.loads((folder / "specification.json").read_text())
+    demonstrated = [op["name"] for op in spec["demonstrated"]]
+    adapted = [op["name"] for op in spec["procedure"]]
+    shown = [(row[0], row[1]) for row in page.rows if row]
+    expected = [(c.kind, c.name) for c in procedure_changes(demonstrated, adapted)]
+    assert shown == expected
+    return page
+
+
+def test_the_diff_marks_exactly_what_was_inserted_deleted_and_rewritten() -> None:
+    changes = procedure_changes(["A", "B", "C", "D"], ["A", "X", "C", "E", "D", "F"])
+    assert [(c.kind, c.name) for c in changes] == [
+        ("kept", "A"),
+        ("deleted", "B"),
+        ("rewritten", "X"),
+        ("kept", "C"),
+        ("inserted", "E"),
+        ("kept", "D"),
+        ("inserted", "F"),
+    ]
+    assert [c.kind for c in procedure_changes(["A"], [])] == ["deleted"]
+
+
+def test_the_page_names_the_line_that_raised_and_escapes_what_it_shows(tmp_path: Path) -> None:
+    run = EpisodeRun(JOB)
+    run.specification = TaskSpecification("put <b>it</b> away", ("floor",), Embodiment.SUCTION, ())
+    source = "x = 1\ny = 2\nget_obj_pos('<nope>')\n"
+    run.program = Program(source, Embodiment.SUCTION, "offline", (), source)
+    run.outcome = PolicyOutcome(PolicyStatus.ERROR, "line 3: UnknownObjectError: '<nope>' is not an object", line=3)
+    run.result = JOB.result(errors=(), timings={"total": 1.0})
+    files = write_artifacts(run, tmp_path)
+    page = check_episode_page(tmp_path)
+    text = files["page"].read_text()
+    assert "".join(page.raised).split() == ["3", "get_obj_pos('<nope>')"], page.raised
+    assert "<a href='#line-3'>line 3</a>" in text
+    assert "<b>it</b>" not in text
