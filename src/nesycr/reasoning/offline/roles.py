@@ -120,15 +120,13 @@ def infer_roles(
     resting = args(PHYSICAL, 0)
     supports = args({"OnTopOf"}, 1)
 
-    # What rests on, in or over something, or is ever enclosed by the open tool, is a free object:
-    # a handle is carried by its joint and never enclosed, so a lid knocked shut while a fruit is
-    # held does not make the fruit its handle.
-    free = resting | args(NEAR, 0)
+    # What rests on, in or over something is a free object: a handle is carried by its joint, so
+    # a lid knocked shut while a fruit is held does not make the fruit its handle.
     handle_of: dict[str, str] = {}
     for kept, added, removed in changes:
         held = {a.args[0] for a in kept if a.predicate in HOLD}
         moved = {a.args[0] for a in added | removed if a.predicate in OPENNESS}
-        for h in held - free:
+        for h in held - resting:
             for z in moved - {h}:
                 handle_of.setdefault(h, z)
     unpaired = sorted(openable - set(handle_of.values()))
