@@ -29,7 +29,7 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 from nesycr.env.config import ConfigFile, Side, load_config_dir
-from nesycr.env.demonstration import is_saved, load, record_demonstration
+from nesycr.env.demonstration import Demonstration, is_saved, load, record_demonstration
 from nesycr.env.demonstration.cleanliness import side_effects
 from nesycr.vocabulary import Cell
 
@@ -85,33 +85,24 @@ def _collect(outcomes: Iterable[dict[str, object]], rows: list[dict[str, object]
 
 def _run_side(side_key: tuple[ConfigFile, int, Side]) -> dict[str, object]:
     config, episode_id, side = side_key
-    scenario = config.scenario(episode_id, side)
-    demo = record_demonstration(scenario, config_name=config.name)
-    result = demo.result
-    return {
-        "config": config.name,
-        "density": config.cell.density,
-        "episode": episode_id,
-        "side": side.value,
-        "embodiment": scenario.embodiment.value,
-        "success": result.success,
-        "subtasks": [list(r) for r in result.subtask_results],
-        "error": result.error,
-        "keyframes": len(demo.keyframes),
-        "side_effects": list(side_effects(demo)),
-        "wall_s": result.wall_seconds,
-        "sim_s": result.sim_seconds,
-    }
+    demo = record_demonstration(config.scenario(episode_id, side), config_name=config.name)
+    return _row(demo, config.cell.density, episode_id, side.value)
 
 
 def _recorded_side(folder: Path) -> dict[str, object]:
     demo = load(folder)
+    density = Cell.parse(demo.config_name).density if demo.config_name else "?"
+    return _row(demo, density, folder.name, "source")
+
+
+def _row(demo: Demonstration, density: str, episode: object, side: str) -> dict[str, object]:
+    """One side's record, whether the expert ran now or a bench run recorded it."""
     result = demo.result
     return {
         "config": demo.config_name,
-        "density": Cell.parse(demo.config_name).density if demo.config_name else "?",
-        "episode": folder.name,
-        "side": "source",
+        "density": density,
+        "episode": episode,
+        "side": side,
         "embodiment": demo.embodiment.value,
         "success": result.success,
         "subtasks": [list(r) for r in result.subtask_results],
