@@ -92,7 +92,7 @@ def _run_side(side_key: tuple[ConfigFile, int, Side]) -> dict[str, object]:
 def _recorded_side(folder: Path) -> dict[str, object]:
     demo = load(folder)
     density = Cell.parse(demo.config_name).density if demo.config_name else "?"
-    return _row(demo, density, folder.name, "source")
+    return _row(demo, density, int(folder.name.split("_")[1]), "source")  # episode_<id>_<side>_seed_<seed>
 
 
 def _row(demo: Demonstration, density: str, episode: object, side: str) -> dict[str, object]:
