@@ -117,7 +117,7 @@ def label(
     """The operator for before -> after; with `own_action_only`, side effects are left out of it."""
     if own_action_only:
         own = own_changes(before, after, roles)
-        after = (after & before) | (after & own) | ((before - after) - own)
+        after = (before - own) | (after & own)
     added, removed = after - before, before - after
     if not added and not removed:
         raise ReasonerError(

@@ -87,11 +87,6 @@ class OfflineReasoner:
             roles = self._labelling_roles[1]
             op = label(request.before, request.after, roles, demo, own_action_only=bool(request.refused))
             request.predicates.check_all([*op.preconditions, *op.effects])
-            if any(op.effects == old.effects for old in request.refused):
-                raise ReasonerError(
-                    f"transition {request.index}: every change in it is the robot's own, so there is no "
-                    f"other reading than {op.name}, which the code writer refused"
-                )
         except ReasonerError:
             self._count("label_transition", started, failed=True)
             raise
