@@ -173,7 +173,8 @@ def run_command(
         raise typer.Exit(2) from exc
     show(console, run)
     console.print(
-        f"written to {out}/: specification.json, program.py, result.json, outcome.json, before_*.png, after_*.png"
+        f"written to {out}/: index.html (open it), specification.json, program.py, result.json, outcome.json, "
+        "before_*.png, after_*.png"
     )
     if run.result is None or not run.result.success:
         raise typer.Exit(1)
