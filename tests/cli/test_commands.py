@@ -8,8 +8,10 @@ from pathlib import Path
 import pytest
 from typer.testing import CliRunner
 
+from nesycr.bench.defaults import DEFAULT_EPISODE
 from nesycr.cli.main import app
-from tests.bench.test_page import check_episode_page
+from nesycr.env.stage import FILM_CAMERAS
+from tests.bench.test_page import check_episode_links, check_episode_page
 
 CONFIGS = Path(__file__).resolve().parents[2] / ".." / "shared" / "benchmark" / "official-configs"
 runner = CliRunner()
@@ -28,6 +30,37 @@ def test_run_on_the_embedded_defaults(tmp_path: Path) -> None:
         assert (out / name).is_file(), name
     page = check_episode_page(out)
     assert {"inserted", "deleted", "rewritten"} & {row[0] for row in page.rows if row}
+    films = {f"{phase}_{camera}.mp4" for phase in ("demonstration", "execution") for camera in FILM_CAMERAS}
+    assert films <= set(page.links), page.links
+    assert "demonstration_keyframe_00.jpg" in page.links
+
+
+def test_bench_keeps_a_filmed_page_per_failing_episode_and_the_report_links_it(tmp_path: Path) -> None:
+    config = tmp_path / "default.json"
+    config.write_text(json.dumps([DEFAULT_EPISODE]))
+    run_dir = tmp_path / "bench"
+    args = ["bench", "--method", "no_adaptation", "--configs", str(config), "--category", "comb_low",
+            "--seeds", "0", "--workers", "0", "--out", str(run_dir), "--video", "failures"]
+    result = runner.invoke(app, args)
+    assert result.exit_code == 0, result.output
+    line = json.loads((run_dir / "results.jsonl").read_text())
+    assert not line["subtasks"] or any(s["outcome"] == "fail" for s in line["subtasks"])  # no adaptation: it fails
+    folder = run_dir / "episodes" / "default" / "episode_0_seed_0_no_adaptation"
+    page = check_episode_links(folder)
+    assert {"execution_front.mp4", "execution_overview.mp4", "demonstration_overview.mp4"} <= set(page.links)
+    assert line["timings"]["video"] > 0
+
+    report = runner.invoke(app, ["report", str(run_dir), "--out", str(tmp_path / "report"), "--html"])
+    assert report.exit_code == 0, report.output
+    links = check_episode_links(tmp_path / "report").links
+    assert "../bench/episodes/default/episode_0_seed_0_no_adaptation/index.html" in links
+
+
+def test_bench_refuses_a_video_mode_it_does_not_have(tmp_path: Path) -> None:
+    config = tmp_path / "default.json"
+    config.write_text(json.dumps([DEFAULT_EPISODE]))
+    result = runner.invoke(app, ["bench", "--configs", str(config), "--out", str(tmp_path / "b"), "--video", "on"])
+    assert result.exit_code == 2 and "give off or failures" in result.output
 
 
 def test_run_refuses_episode_without_config(tmp_path: Path) -> None:
@@ -50,6 +83,8 @@ def test_bench_then_report(tmp_path: Path) -> None:
     resumed = runner.invoke(app, [*args, "--resume"])
     assert resumed.exit_code == 0, resumed.output
     assert len((run_dir / "results.jsonl").read_text().splitlines()) == 1
+    if json.loads(lines[0])["subtasks"] and all(s["outcome"] != "fail" for s in json.loads(lines[0])["subtasks"]):
+        assert not (run_dir / "episodes").exists(), "a successful episode keeps no page"
 
     report = runner.invoke(app, ["report", str(run_dir), "--out", str(tmp_path / "report")])
     assert report.exit_code == 0, report.output

@@ -8,22 +8,25 @@ crash never removes an episode from the metrics.
 
 from __future__ import annotations
 
+import dataclasses
+import json
 import tempfile
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from functools import partial
 from pathlib import Path
-from typing import TypeVar
+from typing import Any, TypeVar
 
 from nesycr.bench import stages
-from nesycr.bench.jobs import EpisodeJob
+from nesycr.bench.jobs import EpisodeJob, Video
 from nesycr.bench.page import episode_page
 from nesycr.bench.results import EpisodeResult, ErrorRecord, SubtaskResult, dump_json
 from nesycr.bench.timing import Stopwatch, TimedReasoner
 from nesycr.env.config import Side
 from nesycr.env.demonstration import Demonstration
-from nesycr.env.scenario import open_scenario
+from nesycr.env.film import FILM_FPS, FilmTrack
+from nesycr.env.scenario import LiveScenario, open_scenario, write_film
 from nesycr.errors import BenchError, NesycrError, OperatorRefused, writable
 from nesycr.methods.registry import make_method
 from nesycr.methods.specification import TaskSpecification
@@ -53,6 +56,10 @@ class EpisodeRun:
     outcome: PolicyOutcome | None = None
     errors: list[ErrorRecord] = field(default_factory=list)
     images: dict[str, bytes] = field(default_factory=dict)
+    films: dict[str, Path] = field(default_factory=dict)
+    """The videos and keyframe stills written for the episode's page, by file stem."""
+    calls: tuple[Any, ...] = ()
+    """The reasoner's calls with prompts and answers (`CallRecord`s of the VLM reasoner; none offline)."""
     result: EpisodeResult | None = None
 
     def attempt(self, stage: str, step: Callable[[], T]) -> T | None:
@@ -131,6 +138,9 @@ def _execute_episode(job: EpisodeJob, limits: Limits | None, render: bool, scrat
         with clock.measure("rendering"):
             before = live.render()
             run.images.update({f"before_{k}": v for k, v in before.items()})
+    take = live.world.film(FILM_FPS) if job.video is not Video.OFF else None
+    if take is not None:
+        take.mark()  # the target before the program: the execution's first still
 
     names: dict[str, str] = {}
     demo = run.demonstration
@@ -153,10 +163,13 @@ def _execute_episode(job: EpisodeJob, limits: Limits | None, render: bool, scrat
             run.note("policy", str(run.outcome.status), run.outcome.message)
     with clock.measure("simulation"):
         resolved = stages.judge(live)
+    if take is not None:
+        take.mark()  # and at rest after it, as the checks judged it
     if render:
         with clock.measure("rendering"):
             run.images.update({f"after_{k}": v for k, v in live.render().items()})
 
+    run.calls = reasoner.records() if reasoner is not None else ()
     seconds = {"reasoner": 0.0, "symbolic": 0.0, "simulation": 0.0, **clock.seconds}
     seconds["total"] = time.perf_counter() - started
     spec = run.specification
@@ -178,13 +191,30 @@ def _execute_episode(job: EpisodeJob, limits: Limits | None, render: bool, scrat
         else {},
         policy_status=str(run.outcome.status) if run.outcome is not None else "",
     )
-    if job.artifacts_dir is not None:
-        write_artifacts(run, Path(job.artifacts_dir))
+    if job.artifacts_dir is not None and not (job.failures_only and run.result.success):
+        folder = Path(job.artifacts_dir)
+        if take is not None and (job.video is Video.ON or not run.result.success):
+            filmed = time.perf_counter()
+            run.films = _films(job, run, take.track(), live, folder)
+            seconds["video"] = time.perf_counter() - filmed
+            seconds["total"] = time.perf_counter() - started
+            run.result = run.result.model_copy(update={"timings": seconds})
+        write_artifacts(run, folder)
     return run
 
 
+def _films(job: EpisodeJob, run: EpisodeRun, execution: FilmTrack, live: LiveScenario, folder: Path) -> dict[str, Path]:
+    """The demonstration's and the execution's videos and stills, rendered now that the run is over."""
+    films: dict[str, Path] = {}
+    demo = run.demonstration
+    if demo is not None and demo.film is not None:
+        films.update(write_film(job.side(Side.SOURCE), demo.film, folder, "demonstration"))
+    films.update(write_film(job.side(Side.TARGET), execution, folder, "execution", world=live.world))
+    return films
+
+
 def write_artifacts(run: EpisodeRun, folder: Path) -> dict[str, Path]:
-    """specification.json, program.py, result.json, outcome.json, the before/after views and index.html."""
+    """specification.json, program.py, result.json, outcome.json, the views, the films and index.html."""
     if run.result is None:
         raise BenchError("write_artifacts needs a finished episode")
     folder.mkdir(parents=True, exist_ok=True)
@@ -203,6 +233,11 @@ def write_artifacts(run: EpisodeRun, folder: Path) -> dict[str, Path]:
     for name, png in run.images.items():
         files[name] = folder / f"{name}.png"
         files[name].write_bytes(png)
+    files.update(run.films)
+    if run.calls:
+        files["calls"] = folder / "calls.jsonl"
+        lines = (json.dumps(dataclasses.asdict(call), ensure_ascii=False) for call in run.calls)
+        files["calls"].write_text(writable("\n".join(lines)) + "\n", encoding="utf-8")
     files["page"] = folder / "index.html"
     files["page"].write_text(episode_page(run, files), encoding="utf-8")
     return files

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from enum import StrEnum
 from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field
@@ -9,6 +10,14 @@ from pydantic import BaseModel, ConfigDict, Field
 from nesycr.bench.results import EpisodeResult, ErrorRecord, episode_key
 from nesycr.env.config import ConfigFile, EpisodeConfig, ScenarioSide, Side
 from nesycr.vocabulary import Cell
+
+
+class Video(StrEnum):
+    """Which episodes are filmed: none, every one (`nesycr run`), or those that fail (`bench --video failures`)."""
+
+    OFF = "off"
+    ON = "on"
+    FAILURES = "failures"
 
 
 class EpisodeJob(BaseModel):
@@ -30,7 +39,10 @@ class EpisodeJob(BaseModel):
     rename_objects: bool = False
     """Show the method only aliases of the object names (see `nesycr.bench.renaming`)."""
     artifacts_dir: str | None = None
-    """Where the episode writes its specification, program and images; None writes nothing."""
+    """Where the episode writes its specification, program, images, films and page; None writes nothing."""
+    failures_only: bool = False
+    """Write to `artifacts_dir` only when the episode fails (the bench keeps a page per failure)."""
+    video: Video = Video.OFF
 
     @classmethod
     def of(cls, config: ConfigFile, episode: EpisodeConfig, **options: Any) -> EpisodeJob:

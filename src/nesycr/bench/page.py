@@ -2,21 +2,25 @@
 
 `nesycr run` writes it as `index.html` beside the episode's files. Everything is local (inline
 style, relative links to the files written beside it), so the page opens offline. From top
-to bottom: the instruction and each subtask's outcome, the views before and after, the
-demonstrated operators, the adapted procedure as a diff against the demonstrated one (each
-inserted, deleted and rewritten action with the violated preconditions that caused it), the
-reasoner's calls, the program with the line that raised, and the time split.
+to bottom: the instruction and each subtask's outcome, the demonstration's and the
+execution's films side by side, the views before and after, the demonstration's keyframes
+with the operator learned at each, the adapted procedure as a diff against the demonstrated
+one (each inserted, deleted and rewritten action with the violated preconditions that caused
+it), the reasoner's calls with their prompts and answers, the program with the line that
+raised, and the time split.
 """
 
 from __future__ import annotations
 
 import difflib
 import html
+import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
+from nesycr.env.stage import FILM_CAMERAS
 from nesycr.errors import BenchError
 from nesycr.methods.adaptation import AdaptationStep
 from nesycr.symbolic.operators import Operator
@@ -33,6 +37,11 @@ table { border-collapse: collapse; } td, th { padding: .2em .7em; border: 1px so
 .views { display: grid; grid-template-columns: repeat(3, 1fr); gap: .6em; } .views figure { margin: 0; }
 .views img { width: 100%; } pre { background: #f6f6f6; padding: .6em; overflow-x: auto; }
 .raised { background: #fbe2e2; font-weight: bold; } .why { color: #555; font-size: .92em; }
+.films { display: grid; grid-template-columns: 1fr 1fr; gap: .8em; } .films video { width: 100%; }
+.keyframes { display: grid; grid-template-columns: repeat(4, minmax(0, 1fr)); gap: .6em; }
+.keyframes code { overflow-wrap: anywhere; }
+.keyframes figure { margin: 0; } .keyframes img { width: 100%; } figcaption { font-size: .9em; }
+details pre { max-height: 30em; } summary { cursor: pointer; }
 """
 
 
@@ -76,6 +85,11 @@ def _causes(name: str, kind: str, trace: Sequence[AdaptationStep]) -> list[str]:
     return found
 
 
+def _short(action: str) -> str:
+    """An API call with its numbers to the millimetre (or milliradian): readable under a still."""
+    return re.sub(r"-?\d+\.\d{4,}", lambda m: f"{float(m.group()):.3f}", action)
+
+
 def _e(text: object) -> str:
     return html.escape(str(text), quote=True)
 
@@ -94,6 +108,70 @@ def _program(source: str, raised: int) -> str:
         mark = ' class="raised"' if number == raised else ""
         lines.append(f'<span id="line-{number}"{mark}>{number:4d}  {_e(line)}</span>')
     return "<pre>" + "\n".join(lines) + "</pre>"
+
+
+FILM_PHASES = (("demonstration", "Demonstration (source)"), ("execution", "Program (target)"))
+
+
+def _films(files: dict[str, Path]) -> str:
+    """Each film camera's demonstration and execution videos side by side, one row per camera."""
+    cameras = sorted(
+        {n.split("_", 1)[1] for n in files if n.endswith(tuple(f"_{c}" for c in FILM_CAMERAS))},
+        key=FILM_CAMERAS.index,
+    )
+    cells = []
+    for camera in cameras:
+        for phase, title in FILM_PHASES:
+            name = f"{phase}_{camera}"
+            if name in files:
+                cells.append(
+                    f"<figure><video controls muted preload='metadata' src='{_e(files[name].name)}'></video>"
+                    f"<figcaption>{_e(title)}, {_e(camera)} camera</figcaption></figure>"
+                )
+            else:
+                cells.append(f"<figure><p class='why'>no {_e(phase)} film</p></figure>")
+    return f"<h2>Films</h2><div class='films'>{''.join(cells)}</div>" if cameras else ""
+
+
+def _keyframes(run: EpisodeRun, files: dict[str, Path]) -> str:
+    """Every recorded keyframe: its still when filmed, the call that led to it and the operator learned."""
+    demo = run.demonstration
+    if demo is None:
+        return ""
+    spec = run.specification
+    learned: dict[int, str] = {}
+    if spec is not None and len(spec.demonstrated_keyframes) == len(spec.demonstrated):
+        learned = {k: op.name for k, op in zip(spec.demonstrated_keyframes, spec.demonstrated, strict=True)}
+    figures = []
+    for keyframe in demo.keyframes:
+        still = files.get(f"demonstration_keyframe_{keyframe.index:02d}")
+        image = f"<img src='{_e(still.name)}' alt='keyframe {keyframe.index}'>" if still is not None else ""
+        operator = learned.get(keyframe.index)
+        if keyframe.index == 0:
+            label = "the start"
+        elif operator is not None:
+            label = f"learned <b>{_e(operator)}</b>"
+        else:
+            label = "<span class='why'>no change of state: merged into the next step</span>"
+        figures.append(
+            f"<figure id='keyframe-{keyframe.index}'>{image}<figcaption>{keyframe.index}. "
+            f"<code title='{_e(keyframe.action)}'>{_e(_short(keyframe.action))}</code><br>{label}</figcaption></figure>"
+        )
+    return f"<h2>Demonstration keyframes</h2><div class='keyframes'>{''.join(figures)}</div>"
+
+
+def _calls(calls: Sequence[Any]) -> str:
+    """Each VLM call, folded: its stage, cost and verdict, then the prompt and the answer."""
+    items = []
+    for number, call in enumerate(calls, start=1):
+        verdict = f"refused: {call.problem}" if call.problem else "used"
+        cached = ", from the cache" if call.cached else ""
+        items.append(
+            f"<details><summary>{number}. {_e(call.stage)} (try {call.attempt + 1}): {call.input_tokens} in, "
+            f"{call.output_tokens} out, {call.seconds:.1f} s{cached}; {_e(verdict)}</summary>"
+            f"<p>prompt</p><pre>{_e(call.prompt)}</pre><p>answer</p><pre>{_e(call.answer)}</pre></details>"
+        )
+    return "".join(items)
 
 
 def episode_page(run: EpisodeRun, files: dict[str, Path]) -> str:
@@ -118,13 +196,17 @@ def episode_page(run: EpisodeRun, files: dict[str, Path]) -> str:
     parts.append(f"<p><b>{verdict}</b>: GC {result.goal_condition:.2f}</p><table>{rows}</table>")
     for error in result.errors:
         parts.append(f"<p class='fail'>{_e(error.stage)}: {_e(error.kind)}: {_e(error.message)}</p>")
+    parts.append(_films(files))
     views = [name for name in files if name.startswith(("before_", "after_")) and not name.endswith("_tagged")]
-    if views:
+    stills = {"execution_keyframe_00": "before_overview", "execution_keyframe_01": "after_overview"}
+    captions = {n: n for n in views} | {n: label for n, label in stills.items() if n in files}
+    if captions:
         images = "".join(
-            f"<figure><img src='{_e(files[n].name)}' alt='{_e(n)}'><figcaption>{_e(n)}</figcaption></figure>"
-            for n in sorted(views, key=lambda n: (not n.startswith("before_"), n))
+            f"<figure><img src='{_e(files[n].name)}' alt='{_e(c)}'><figcaption>{_e(c)}</figcaption></figure>"
+            for n, c in sorted(captions.items(), key=lambda item: (not item[1].startswith("before_"), item[1]))
         )
         parts.append(f"<h2>Views</h2><div class='views'>{images}</div>")
+    parts.append(_keyframes(run, files))
     spec = run.specification
     if spec is not None:
         parts.append("<h2>Demonstrated operators (the world model)</h2>")
@@ -160,6 +242,7 @@ def episode_page(run: EpisodeRun, files: dict[str, Path]) -> str:
             "<h2>Reasoner calls</h2><table><tr><th>stage</th><th>calls</th><th>input tokens</th>"
             f"<th>output tokens</th><th>seconds</th><th>re-asks</th></tr>{rows}</table>"
         )
+    parts.append(_calls(run.calls))
     if run.program is not None:
         raised = run.outcome.line if run.outcome is not None and not run.outcome.ok else 0
         parts.append("<h2>Program</h2>")

@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from nesycr.bench.grid import generate_grid, scenario_grid
-from nesycr.bench.jobs import EpisodeJob
+from nesycr.bench.jobs import EpisodeJob, Video
 from nesycr.env.config import ConfigFile, load_config_dir, load_config_file
 from nesycr.errors import ConfigError
 from nesycr.vocabulary import Cell
@@ -24,6 +24,11 @@ def load_configs(source: Path | None, *, grid_seed: int = 0, cell: Cell | None =
     return (load_config_file(source, cell=cell),)
 
 
+def episode_page_folder(root: Path, config: str, episode_id: int, seed: int, method: str) -> Path:
+    """Where a bench run keeps the page of one failing episode (`nesycr report --html` links it)."""
+    return root / config / f"episode_{episode_id}_seed_{seed}_{method}"
+
+
 def plan_jobs(
     configs: Sequence[ConfigFile],
     *,
@@ -32,15 +37,25 @@ def plan_jobs(
     reasoner: str = "offline",
     reasoner_options: dict[str, Any] | None = None,
     demo_dir: Path | None = None,
-    artifacts_dir: Path | None = None,
+    pages_dir: Path | None = None,
+    video: Video = Video.OFF,
     episodes: Sequence[int] | None = None,
 ) -> list[EpisodeJob]:
-    """One job per (file, episode, seed), optionally only the given episode ids."""
+    """One job per (file, episode, seed), optionally only the given episode ids.
+
+    With `pages_dir`, every episode that fails writes its page and files (and, with
+    `video`, its films) into its own folder there: `episode_pages_folder` names it.
+    """
     wanted = set(episodes) if episodes is not None else None
     jobs: list[EpisodeJob] = []
     for scenario in scenario_grid(configs, seeds):
         if wanted is not None and scenario.episode.episode_id not in wanted:
             continue
+        pages = None
+        if pages_dir is not None:
+            pages = episode_page_folder(
+                pages_dir, scenario.config.name, scenario.episode.episode_id, scenario.seed, method
+            )
         jobs.append(
             EpisodeJob(
                 config_name=scenario.config.name,
@@ -51,7 +66,9 @@ def plan_jobs(
                 reasoner=reasoner,
                 reasoner_options=dict(reasoner_options or {}),
                 demo_dir=str(demo_dir) if demo_dir else None,
-                artifacts_dir=str(artifacts_dir) if artifacts_dir else None,
+                artifacts_dir=str(pages) if pages is not None else None,
+                failures_only=True,
+                video=video,
             )
         )
     return jobs

@@ -22,6 +22,8 @@ TIME_KEYS = ("reasoner", "symbolic", "simulation")
 class RunSummary:
     label: str
     results: tuple[EpisodeResult, ...]
+    folder: Path | None = None
+    """The run folder, where the pages of failing episodes are (None for a bare results file)."""
 
     def cell(self, category: str, density: str) -> Metrics:
         return compute_metrics(
@@ -50,7 +52,8 @@ def load_run(path: Path, label: str | None = None) -> RunSummary:
             f"{results_file} holds no episode results: pass a run folder (or its results.jsonl) written by "
             "`nesycr bench` that has finished at least one episode"
         )
-    return RunSummary(label or (path.name if path.is_dir() else path.stem), tuple(results))
+    folder = path if path.is_dir() else None
+    return RunSummary(label or (path.name if path.is_dir() else path.stem), tuple(results), folder)
 
 
 def markdown_table(runs: Sequence[RunSummary]) -> str:
@@ -86,13 +89,20 @@ def markdown_table(runs: Sequence[RunSummary]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def seed_table(runs: Sequence[RunSummary]) -> list[str]:
-    """SR of every run under each of its seeds, and what a seed varies."""
-    lines = ["| Run | seed | SR | episodes |", "|---|---|---|---|"]
+def seed_rows(runs: Sequence[RunSummary]) -> list[tuple[str, int, str, int]]:
+    """(run, seed, SR, episodes) for every run under each of its seeds."""
+    rows = []
     for run in runs:
         for seed in sorted({r.seed for r in run.results}):
             m = compute_metrics([r for r in run.results if r.seed == seed])
-            lines.append(f"| {run.label} | {seed} | {m.sr.percent()} | {m.n} |")
+            rows.append((run.label, seed, m.sr.percent(), m.n))
+    return rows
+
+
+def seed_table(runs: Sequence[RunSummary]) -> list[str]:
+    """SR of every run under each of its seeds, and what a seed varies."""
+    lines = ["| Run | seed | SR | episodes |", "|---|---|---|---|"]
+    lines += [f"| {label} | {seed} | {sr} | {n} |" for label, seed, sr, n in seed_rows(runs)]
     return [*lines, "", f"What varies: {describe_variation()}."]
 
 
@@ -162,7 +172,8 @@ def plot_times(runs: Sequence[RunSummary], path: Path) -> None:
     plt.close(fig)
 
 
-def write_report(runs: Sequence[RunSummary], out: Path) -> dict[str, Path]:
+def write_report(runs: Sequence[RunSummary], out: Path, *, page: bool = False) -> dict[str, Path]:
+    """report.md, report.csv and the plots; with `page`, also index.html (`nesycr.bench.report_page`)."""
     if not runs:
         raise BenchError("no runs to report: pass at least one run folder")
     out.mkdir(parents=True, exist_ok=True)
@@ -176,4 +187,9 @@ def write_report(runs: Sequence[RunSummary], out: Path) -> dict[str, Path]:
     files["csv"].write_text(csv_table(runs))
     plot_success(runs, files["success_plot"])
     plot_times(runs, files["time_plot"])
+    if page:
+        from nesycr.bench.report_page import report_page  # it imports this module
+
+        files["page"] = out / "index.html"
+        files["page"].write_text(report_page(runs, files, out), encoding="utf-8")
     return files

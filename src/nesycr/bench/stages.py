@@ -11,7 +11,7 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from nesycr.bench.jobs import EpisodeJob
+from nesycr.bench.jobs import EpisodeJob, Video
 from nesycr.bench.renaming import alias_map, rename_names, rename_state, renamed_api
 from nesycr.bench.timing import Stopwatch
 from nesycr.env.api_spec import api_reference
@@ -38,19 +38,23 @@ def demonstrate(job: EpisodeJob, *, with_images: bool, scratch: Path) -> tuple[D
     """The source demonstration from the job's cache, or recorded now (and cached); True if recorded.
 
     Without a cache folder, a demonstration that needs its views is recorded into `scratch`,
-    which must outlive the episode's use of the images. A cached demonstration without
-    views is recorded again when views are needed.
+    which must outlive the episode's use of the images. A cached demonstration without the
+    views, or without the film track a filmed job needs, is recorded again (recording is
+    deterministic, so only what was missing changes).
     """
     source = job.side(Side.SOURCE)
+    film = job.video is not Video.OFF
     if job.demo_dir is None:
         frames_dir = scratch / "demonstration" if with_images else None
-        return record_demonstration(source, frames_dir=frames_dir, config_name=job.config_name), True
+        return record_demonstration(source, frames_dir=frames_dir, config_name=job.config_name, film=film), True
     folder = demonstration_folder(job.demo_dir, job.config_name, job.episode_id, Side.SOURCE, job.seed)
     if is_saved(folder):
         demo = load(folder)
-        if demo.views or not with_images:
+        if (demo.views or not with_images) and (demo.film is not None or not film):
             return demo, False
-    demo = record_demonstration(source, frames_dir=folder if with_images else None, config_name=job.config_name)
+    demo = record_demonstration(
+        source, frames_dir=folder if with_images else None, config_name=job.config_name, film=film
+    )
     save(demo, folder)
     return demo, True
 

@@ -63,3 +63,8 @@ class TimedReasoner:
 
     def usage(self) -> Mapping[str, StageUsage]:
         return self._inner.usage()
+
+    def records(self) -> tuple[Any, ...]:
+        """The inner reasoner's record of each call with its prompt and answer; () for one that keeps none."""
+        records = getattr(self._inner, "records", None)
+        return tuple(records()) if callable(records) else ()

@@ -52,8 +52,12 @@ def bench_command(
     demo_dir: Annotated[
         Path | None, typer.Option(help="Cache of source demonstrations (default: <out>/demos).")
     ] = None,
+    video: Annotated[
+        str, typer.Option(help="off, or failures: film each failing episode beside its page in <out>/episodes.")
+    ] = "off",
 ) -> None:
     """Evaluate a method on reference configs or our grid; SR/GC/PD with `nesycr report`."""
+    from nesycr.bench.jobs import Video
     from nesycr.bench.metrics import compute_metrics
     from nesycr.bench.plan import load_configs, plan_jobs
     from nesycr.bench.runner import run_bench
@@ -75,6 +79,8 @@ def bench_command(
     if demo_dir is not None:
         check_folder(demo_dir, "--demo-dir")
     cell = parse_cell(category)
+    if video not in (Video.OFF, Video.FAILURES):
+        raise typer.BadParameter(f"--video {video!r}: give off or failures (`nesycr run` films its one episode)")
     options: dict[str, str] = {k: v for k, v in (("model", model), ("base_url", base_url)) if v is not None}
     if cache_dir is not None:
         options["cache_dir"] = str(cache_dir)
@@ -90,6 +96,8 @@ def bench_command(
             reasoner=reasoner,
             reasoner_options=options,
             demo_dir=demo_dir or out / "demos",
+            pages_dir=out / "episodes",
+            video=Video(video),
             episodes=wanted,
         )
         if not jobs:

@@ -15,6 +15,9 @@ def report_command(
     runs: Annotated[list[Path], typer.Argument(help="Run folders written by `nesycr bench`.")],
     out: Annotated[Path, typer.Option(help="Folder for report.md, report.csv and the plots.")] = Path("runs/report"),
     label: Annotated[list[str] | None, typer.Option(help="A label per run, in order (default: folder names).")] = None,
+    html: Annotated[
+        bool, typer.Option("--html", help="Also write index.html: the tables, the plots, failures linked by class.")
+    ] = False,
 ) -> None:
     """Write the paper-layout SR/GC/PD table (Markdown, CSV) and plots for the given runs."""
     from nesycr.bench.report import load_run, write_report
@@ -25,7 +28,7 @@ def report_command(
         raise typer.BadParameter(f"{len(labels)} labels for {len(runs)} runs: give one per run")
     try:
         summaries = [load_run(p, labels[i] if labels else None) for i, p in enumerate(runs)]
-        files = write_report(summaries, out)
+        files = write_report(summaries, out, page=html)
     except NesycrError as exc:
         console.print(f"[red]error:[/] {exc}")
         raise typer.Exit(2) from exc

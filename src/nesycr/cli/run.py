@@ -26,9 +26,10 @@ def _job(
     options: dict[str, Any],
     out: Path,
     demo_dir: Path | None,
+    video: bool,
 ) -> Any:
     from nesycr.bench.defaults import DEFAULT_CONFIG_NAME, DEFAULT_EPISODE
-    from nesycr.bench.jobs import EpisodeJob
+    from nesycr.bench.jobs import EpisodeJob, Video
     from nesycr.env.config import load_config_file, parse_config
 
     if config is None:
@@ -47,6 +48,7 @@ def _job(
         reasoner_options=options,
         demo_dir=str(demo_dir) if demo_dir else None,
         artifacts_dir=str(out),
+        video=Video.ON if video else Video.OFF,
     )
 
 
@@ -113,7 +115,9 @@ def show(console: Console, run: Any) -> None:
     t = result.timings
     console.print(
         f"time: reasoner {t.get('reasoner', 0):.2f}s, symbolic {t.get('symbolic', 0):.3f}s, "
-        f"simulation {t.get('simulation', 0):.2f}s, total {t.get('total', 0):.2f}s"
+        f"simulation {t.get('simulation', 0):.2f}s, "
+        + (f"films {t['video']:.2f}s, " if "video" in t else "")
+        + f"total {t.get('total', 0):.2f}s"
     )
 
 
@@ -133,6 +137,9 @@ def run_command(
     out: Annotated[Path, typer.Option(help="Output folder.")] = Path("runs/demo"),
     demo_dir: Annotated[Path | None, typer.Option(help="Reuse/record demonstrations here.")] = None,
     time_limit: Annotated[float | None, typer.Option(help="Seconds the episode may take in all.")] = None,
+    video: Annotated[
+        bool, typer.Option(help="Film the demonstration and the program (MP4, front and overview cameras).")
+    ] = True,
 ) -> None:
     """Record (or load) the demonstration, adapt it to the target, write the program, run it, judge it."""
     from nesycr.bench.episode import execute_episode
@@ -161,8 +168,9 @@ def run_command(
         options["cache_mode"] = "replay"
     try:
         make_reasoner(reasoner, **options)  # a missing key or a bad setting fails here, before any work
-        job = _job(config, cell, episode, seed, method, reasoner, options, out, demo_dir)
-        working = console.status("running the episode (demonstration, adaptation, synthesis, execution)...")
+        job = _job(config, cell, episode, seed, method, reasoner, options, out, demo_dir, video)
+        films = ", filming" if video else ""
+        working = console.status(f"running the episode (demonstration, adaptation, synthesis, execution{films})...")
         with working, time_limit_of(time_limit):
             run = execute_episode(job, render=True)
     except EpisodeTimeout:
@@ -172,9 +180,10 @@ def run_command(
         console.print(f"[red]error:[/] {exc}")
         raise typer.Exit(2) from exc
     show(console, run)
+    films = ", demonstration_*.mp4, execution_*.mp4" if video else ""
     console.print(
         f"written to {out}/: index.html (open it), specification.json, program.py, result.json, outcome.json, "
-        "before_*.png, after_*.png"
+        f"before_*.png, after_*.png{films}"
     )
     if run.result is None or not run.result.success:
         raise typer.Exit(1)

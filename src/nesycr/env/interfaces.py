@@ -17,6 +17,7 @@ from typing import Protocol
 import numpy as np
 
 from nesycr.embodiment import Embodiment
+from nesycr.env.film import Take
 from nesycr.env.robot.kinematics import PandaChain
 
 
@@ -195,3 +196,7 @@ class RobotWorld(WorldView, Protocol):
     def execute(self, segments: Sequence[Segment], timing: MotionTiming) -> None: ...
 
     def views(self) -> ViewRenderer: ...
+
+    def film(self, fps: float) -> Take:
+        """Start keeping the state at `fps` frames per simulated second, for a film rendered later."""
+        ...

@@ -8,15 +8,20 @@ simulator (`nesycr.env.mujoco`): a second backend is chosen here.
 
 from __future__ import annotations
 
+import io
 from dataclasses import dataclass
 from pathlib import Path
 
+from PIL import Image
+
 from nesycr.env.api import PrimitiveAPI
 from nesycr.env.config import ScenarioSide
+from nesycr.env.film import FilmTrack, write_mp4
+from nesycr.env.mujoco.film import FilmRenderer
 from nesycr.env.mujoco.scene import Scene, build_scenario
 from nesycr.env.mujoco.world import World
 from nesycr.env.observer import observe
-from nesycr.env.stage import world_centres
+from nesycr.env.stage import FILM_CAMERAS, OVERVIEW, world_centres
 from nesycr.env.tasks.base import Outcome
 from nesycr.env.tasks.composite import CompositeTracker
 from nesycr.symbolic.atoms import State
@@ -58,6 +63,35 @@ class LiveScenario:
             return views.pngs(world_centres(self.world))
         finally:
             views.close()
+
+
+STILL_QUALITY = 88
+"""JPEG quality of the keyframe stills: a page of forty keyframes stays near a megabyte."""
+
+
+def write_film(
+    side: ScenarioSide, track: FilmTrack, folder: Path, stem: str, *, world: World | None = None
+) -> dict[str, Path]:
+    """`<stem>_<camera>.mp4` from every film camera and `<stem>_keyframe_<i>.jpg` for each mark.
+
+    `world` is the side's live world when there is one; otherwise the side is built again
+    (deterministic, so the track fits it) and compiled, without settling.
+    """
+    folder.mkdir(parents=True, exist_ok=True)
+    compiled = world.model if world is not None else build_scenario(side).spec.compile()
+    written: dict[str, Path] = {}
+    with FilmRenderer(compiled) as renderer:
+        for camera in FILM_CAMERAS:
+            path = folder / f"{stem}_{camera}.mp4"
+            write_mp4(path, renderer.frames(track, camera), track.fps)
+            written[path.stem] = path
+        for index, rgb in enumerate(renderer.stills(track, OVERVIEW.name)):
+            path = folder / f"{stem}_keyframe_{index:02d}.jpg"
+            buffer = io.BytesIO()
+            Image.fromarray(rgb, mode="RGB").save(buffer, format="JPEG", quality=STILL_QUALITY)
+            path.write_bytes(buffer.getvalue())
+            written[path.stem] = path
+    return written
 
 
 def open_scenario(side: ScenarioSide) -> LiveScenario:

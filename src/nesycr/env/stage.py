@@ -39,6 +39,24 @@ CAMERAS: tuple[CameraSpec, ...] = (
 )
 
 
+@dataclass(frozen=True)
+class OrbitCamera:
+    """A camera aimed at `lookat` from `distance` metres, turned `azimuth` degrees about z, raised by `elevation`."""
+
+    name: str
+    lookat: tuple[float, float, float]
+    distance: float
+    azimuth: float
+    elevation: float
+
+
+OVERVIEW = OrbitCamera("overview", (0.45, 0.0, 0.56), 1.5, 205.0, -40.0)
+"""The films' free camera: high above the far corner on the robot's left, facing the robot, so the whole
+workspace is in view and the arm, standing behind it, hides little of it."""
+FILM_CAMERAS: tuple[str, ...] = ("front", OVERVIEW.name)
+"""The cameras every film is written from: the reference front view, then the overview."""
+
+
 def world_centres(world: WorldView) -> dict[str, np.ndarray]:
     """Where each object's tag goes: its AABB centre (the table itself is not tagged)."""
     return {name: world.aabb(name).mean(axis=0) for name in world.object_names if name != "floor"}

@@ -78,5 +78,6 @@ class NeSyCR:
             converged=result.converged,
             method=self.name,
             demonstrated=model.operators,
+            demonstrated_keyframes=model.keyframes[1:],
             model_repairs=tuple(str(r) for r in model.repairs),
         )

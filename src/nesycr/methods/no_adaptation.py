@@ -31,5 +31,6 @@ class NoAdaptation(NeSyCR):
             converged=check.success,
             method=self.name,
             demonstrated=model.operators,
+            demonstrated_keyframes=model.keyframes[1:],
             model_repairs=tuple(str(r) for r in model.repairs),
         )

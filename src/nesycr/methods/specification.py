@@ -40,6 +40,8 @@ class TaskSpecification:
     method: str = ""
     demonstrated: tuple[Operator, ...] = ()
     """The procedure of the demonstration's world model, before adaptation: what `procedure` changed."""
+    demonstrated_keyframes: tuple[int, ...] = ()
+    """For each demonstrated operator, the recorded keyframe its transition ends at (merges skip some)."""
     model_repairs: tuple[str, ...] = ()
     """How the world model was mended after the code writer refused an operator, one line each."""
 
@@ -143,6 +145,7 @@ class _SpecModel(_Strict):
     budget_used: int
     converged: bool
     demonstrated: list[_OperatorModel] = []
+    demonstrated_keyframes: list[int] = []
     model_repairs: list[str] = []
 
     @classmethod
@@ -159,6 +162,7 @@ class _SpecModel(_Strict):
             budget_used=spec.budget_used,
             converged=spec.converged,
             demonstrated=[_OperatorModel.of(op) for op in spec.demonstrated],
+            demonstrated_keyframes=list(spec.demonstrated_keyframes),
             model_repairs=list(spec.model_repairs),
         )
 
@@ -179,5 +183,6 @@ class _SpecModel(_Strict):
             converged=self.converged,
             method=self.method,
             demonstrated=tuple(op.to_operator(source) for op in self.demonstrated),
+            demonstrated_keyframes=tuple(self.demonstrated_keyframes),
             model_repairs=tuple(self.model_repairs),
         )

@@ -17,6 +17,7 @@ from nesycr.env.config import ScenarioSide
 from nesycr.env.demonstration.storage import frame_path
 from nesycr.env.demonstration.types import RESET_ACTION, Demonstration, ExpertResult, Keyframe, ObjectState
 from nesycr.env.expert import run_expert
+from nesycr.env.film import FILM_FPS, Take
 from nesycr.env.interfaces import RobotWorld
 from nesycr.env.observer import observe
 from nesycr.env.scenario import open_scenario
@@ -28,11 +29,14 @@ from nesycr.errors import NesycrError
 class KeyframeRecorder:
     """Turns the world's current state into the next keyframe, rendering it when asked to."""
 
-    def __init__(self, world: RobotWorld, *, embodiment_atom: bool, frames_dir: Path | None) -> None:
+    def __init__(
+        self, world: RobotWorld, *, embodiment_atom: bool, frames_dir: Path | None, take: Take | None = None
+    ) -> None:
         self.world = world
         self.embodiment_atom = embodiment_atom
         self.frames_dir = frames_dir
         self.renderer = world.views() if frames_dir is not None else None
+        self.take = take
         self.keyframes: list[Keyframe] = []
 
     def __call__(self, call: ActionCall) -> None:
@@ -44,6 +48,8 @@ class KeyframeRecorder:
         index = len(self.keyframes)
         objects = {name: self._object_state(name) for name in world.object_names}
         images: dict[str, Path] = {}
+        if self.take is not None:
+            self.take.mark()
         if self.renderer is not None and self.frames_dir is not None:
             centres = {name: state.pos for name, state in objects.items() if name != "floor"}
             for key, png in self.renderer.pngs(centres).items():
@@ -86,6 +92,7 @@ def record_demonstration(
     config_name: str | None = None,
     rng: np.random.Generator | None = None,
     expert: Callable[..., None] = run_expert,
+    film: bool = False,
 ) -> Demonstration:
     """Run the expert in `side` and return its demonstration (images under `frames_dir` if given).
 
@@ -93,12 +100,14 @@ def record_demonstration(
     from the episode and the side's seed), so a recording is reproducible. Pass as
     `frames_dir` the folder you will `save` the demonstration into, and the frames are
     already where they belong. An expert error (any NesycrError) ends the run and is kept
-    in `result.error`; the demonstration is then marked failed, never dropped.
+    in `result.error`; the demonstration is then marked failed, never dropped. With `film`,
+    the states at the film rate are kept too (`Demonstration.film`), to be rendered later.
     """
     started = time.perf_counter()
     live = open_scenario(side)
     world, tracker = live.world, live.tracker
-    recorder = KeyframeRecorder(world, embodiment_atom=side.embodiment_atom, frames_dir=frames_dir)
+    take = world.film(FILM_FPS) if film else None
+    recorder = KeyframeRecorder(world, embodiment_atom=side.embodiment_atom, frames_dir=frames_dir, take=take)
     try:
         recorder.snapshot(RESET_ACTION)
         live.api.keyframe_hook = recorder
@@ -130,4 +139,5 @@ def record_demonstration(
         config=side,
         config_name=config_name,
         views=VIEWS if frames_dir is not None else (),
+        film=take.track() if take is not None else None,
     )

@@ -17,7 +17,9 @@ A demonstration folder::
                 objects {name: {pos [x,y,z], bbox [[min],[max]], joint q or null}},
                 images {"top": "frames/top/0.png", "top_tagged": ..., ...}}]
 
-Images are PNG (lossless), 384x384 RGB. Paths in the manifest are relative to the folder.
+`film.npz`, when the demonstration was recorded for a film, holds its `FilmTrack`: the joint
+positions at the film rate and at each keyframe, from which `nesycr.env.scenario.write_film`
+renders the videos. Images are PNG (lossless), 384x384 RGB. Paths in the manifest are relative to the folder.
 A collection of demonstrations (`nesycr collect`, the bench's `--demo-dir`) keeps each in
 `<root>/<config>/episode_<id>_<side>_seed_<seed>/`: `demonstration_folder` names it.
 """
@@ -36,12 +38,14 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 from nesycr.embodiment import Embodiment
 from nesycr.env.config import ScenarioSide, Side, SubtaskConfig
 from nesycr.env.demonstration.types import Demonstration, ExpertResult, Keyframe, ObjectState
-from nesycr.errors import DemonstrationError, SymbolicError
+from nesycr.env.film import FilmTrack
+from nesycr.errors import DemonstrationError, EnvError, SymbolicError
 from nesycr.symbolic.atoms import Atom
 
 FORMAT = "nesycr-demonstration"
 VERSION = 1
 MANIFEST = "manifest.json"
+FILM = "film.npz"
 
 
 def demonstration_folder(root: Path | str, config_name: str, episode_id: int, side: Side, seed: int) -> Path:
@@ -184,6 +188,8 @@ def save(demo: Demonstration, folder: Path | str) -> Path:
         views=list(demo.views),
         keyframes=keyframes,
     )
+    if demo.film is not None:
+        demo.film.save(folder / FILM)
     path = folder / MANIFEST
     temporary = path.with_suffix(".json.tmp")
     temporary.write_text(json.dumps(manifest.model_dump(mode="json"), indent=1) + "\n", encoding="utf-8")
@@ -217,6 +223,15 @@ def load(folder: Path | str) -> Demonstration:
     )
     expert = manifest.expert
     config = manifest.config
+    try:
+        film = FilmTrack.load(folder / FILM) if (folder / FILM).is_file() else None
+    except EnvError as error:
+        raise DemonstrationError(str(error)) from error
+    if film is not None and len(film.marks) != len(keyframes):
+        raise DemonstrationError(
+            f"{folder / FILM} marks {len(film.marks)} keyframes but the manifest has {len(keyframes)}: "
+            "delete the folder and record the demonstration again"
+        )
     return Demonstration(
         instruction=manifest.instruction,
         objects=tuple(manifest.objects),
@@ -232,6 +247,7 @@ def load(folder: Path | str) -> Demonstration:
         ),
         config_name=config.config_name,
         views=tuple(manifest.views),
+        film=film,
     )
 
 

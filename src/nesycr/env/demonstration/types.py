@@ -15,6 +15,7 @@ from pathlib import Path
 
 from nesycr.embodiment import Embodiment
 from nesycr.env.config import ScenarioSide
+from nesycr.env.film import FilmTrack
 from nesycr.errors import DemonstrationError
 from nesycr.symbolic.atoms import State
 
@@ -83,6 +84,8 @@ class Demonstration:
     config_name: str | None = None
     """The config file the episode came from (e.g. "obst_low"), None for a hand-made side."""
     views: tuple[str, ...] = ()
+    film: FilmTrack | None = field(default=None, repr=False, compare=False)
+    """The run's states at the film rate, with one mark per keyframe, when it was recorded for a film."""
 
     @property
     def embodiment(self) -> Embodiment:

@@ -143,7 +143,7 @@ def project_points(
     MuJoCo cameras look along their local -z with +y up; the vertical field of view is fovy.
     A point behind the camera gets depth <= 0 and meaningless pixels.
     """
-    cam_id = _camera_id(model, camera)
+    cam_id = camera_id(model, camera)
     position = data.cam_xpos[cam_id]
     rotation = data.cam_xmat[cam_id].reshape(3, 3)
     local = (np.asarray(points, dtype=float).reshape(-1, 3) - position) @ rotation
@@ -155,7 +155,7 @@ def project_points(
     return np.stack([u, v], axis=1), depth
 
 
-def _camera_id(model: mujoco.MjModel, camera: str) -> int:
+def camera_id(model: mujoco.MjModel, camera: str) -> int:
     cam_id = int(mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera))
     if cam_id < 0:
         names = [model.camera(i).name for i in range(model.ncam)]
@@ -163,7 +163,7 @@ def _camera_id(model: mujoco.MjModel, camera: str) -> int:
     return cam_id
 
 
-def _gl_context(width: int, height: int) -> Any:
+def gl_context(width: int, height: int) -> Any:
     """An off-screen OpenGL context from the backend MUJOCO_GL names (EGL when unset, CGL on macOS).
 
     The backend is chosen here, when the first renderer opens, not when mujoco was first
@@ -195,13 +195,13 @@ class Renderer:
     """
 
     def __init__(self, model: mujoco.MjModel, *, size: int = IMAGE_SIZE, views: Sequence[str] = VIEWS) -> None:
-        self._cameras = {view: _camera_id(model, view) for view in views}
+        self._cameras = {view: camera_id(model, view) for view in views}
         model.vis.global_.offwidth = max(size, model.vis.global_.offwidth)
         model.vis.global_.offheight = max(size, model.vis.global_.offheight)
         self._model = model
         self._size = size
         self._views = tuple(views)
-        self._context = _gl_context(size, size)
+        self._context = gl_context(size, size)
         self._context.make_current()
         self._scene = mujoco.MjvScene(model, maxgeom=MAX_GEOMS)
         self._option = mujoco.MjvOption()

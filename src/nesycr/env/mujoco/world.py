@@ -17,6 +17,7 @@ import mujoco
 import numpy as np
 
 from nesycr.embodiment import Embodiment
+from nesycr.env.film import FILM_FPS, Take, frame_interval
 from nesycr.env.geometry import segment_hits_box
 from nesycr.env.interfaces import MotionTiming, SceneObject, Segment
 from nesycr.env.mujoco import motion
@@ -98,6 +99,7 @@ class World:
         self._tool_bodies = {self.model.body(b).id for b in self.robot.bodies[len(self.robot.link_bodies) + 1 :]}
         self._pads = [self.model.geom(g).id for g in self.robot.finger_pad_geoms]
         self._check_hooks: list[Callable[[World], None]] = []
+        self._takes: list[Take] = []
         self._step = 0
         self._closed = False
         self._welded: str | None = None
@@ -244,6 +246,13 @@ class World:
         """Call `hook(world)` every 30 steps from now on (the success checks attach here)."""
         self._check_hooks.append(hook)
 
+    def film(self, fps: float = FILM_FPS) -> Take:
+        """Keep the joint positions every 1/fps simulated seconds from now on, starting with the state now."""
+        take = Take(frame_interval(self.timestep, fps), self.timestep, lambda: self.data.qpos)
+        take.frame()
+        self._takes.append(take)
+        return take
+
     def set_arm_target(self, q: Sequence[float], velocity: Sequence[float] | None = None) -> None:
         """Joint targets, and the speed they move at when they follow a trajectory.
 
@@ -274,6 +283,9 @@ class World:
             if self._step % CHECK_INTERVAL == 0:
                 for hook in self._check_hooks:
                     hook(self)
+            for take in self._takes:
+                if self._step % take.every == 0:
+                    take.frame()
 
     def attach(self, name: str) -> None:
         """Weld a movable object to the tool at its current relative pose."""

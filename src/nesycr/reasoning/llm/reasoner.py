@@ -20,7 +20,7 @@ from nesycr.reasoning.llm import stages
 from nesycr.reasoning.llm.endpoint import Endpoint
 from nesycr.reasoning.llm.parsing import parse_code, parse_goal, parse_patch, parse_state, parse_transition
 from nesycr.reasoning.llm.prompts import COMMON, PromptBook
-from nesycr.reasoning.llm.request import ChatReply, Message, text_message, user_message
+from nesycr.reasoning.llm.request import ChatReply, Message, text_message, transcript, user_message
 from nesycr.reasoning.llm.schemas import (
     Answer,
     CodeAnswer,
@@ -66,6 +66,9 @@ class CallRecord:
     retries: int
     problem: str = ""
     """Why the answer was refused; empty when it was used."""
+    prompt: str = ""
+    """The messages sent, as text, each image shown by its caption (the episode page prints them)."""
+    answer: str = ""
 
 
 class LLMReasoner:
@@ -193,13 +196,13 @@ class LLMReasoner:
                 problem = str(exc)
                 if reply.finish_reason == "length":
                     problem += " (the answer was cut off at the output token limit: answer more briefly)"
-                self._account(stage, attempt, reply, problem)
+                self._account(stage, attempt, reply, problem, transcript(render(self.endpoint.mode)))
                 turns += [
                     text_message("assistant", _echo(reply.text)),
                     text_message("user", self.prompts[COMMON].render("reask", {"error": problem})),
                 ]
                 continue
-            self._account(stage, attempt, reply, "")
+            self._account(stage, attempt, reply, "", transcript(render(self.endpoint.mode)))
             return value
         self._add(stage, StageUsage(failures=1))
         raise AnswerError(
@@ -207,7 +210,7 @@ class LLMReasoner:
             f"{self.settings.model!r}; the last problem: {problem}"
         )
 
-    def _account(self, stage: str, attempt: int, reply: ChatReply, problem: str) -> None:
+    def _account(self, stage: str, attempt: int, reply: ChatReply, problem: str, prompt: str) -> None:
         self._records.append(
             CallRecord(
                 stage,
@@ -218,6 +221,8 @@ class LLMReasoner:
                 reply.cached,
                 reply.retries,
                 problem,
+                prompt,
+                reply.text,
             )
         )
         self._add(

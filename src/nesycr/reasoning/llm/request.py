@@ -37,6 +37,19 @@ def user_message(text: str, images: Sequence[Image] = ()) -> Message:
     return {"role": "user", "content": parts}
 
 
+def transcript(messages: Sequence[Message]) -> str:
+    """The messages as a person reads them: each turn under its role, an image as `[image]` after its caption."""
+    turns = []
+    for message in messages:
+        content = message["content"]
+        if isinstance(content, str):
+            text = content
+        else:
+            text = "\n".join(part["text"] if part["type"] == "text" else "[image]" for part in content)
+        turns.append(f"[{message['role']}]\n{text}")
+    return "\n\n".join(turns)
+
+
 def text_message(role: str, text: str) -> Message:
     return {"role": role, "content": text}
 
