@@ -139,6 +139,10 @@ class SandboxError(PolicyError):
     """The sandbox itself could not do its job: the worker did not start, or the API broke its contract."""
 
 
+class PlanningError(NesycrError):
+    """A classical planner found no plan (unsolvable, out of time, or an input it could not read)."""
+
+
 class BenchError(NesycrError):
     """A benchmark run that cannot proceed (bad run folder, mismatched resume)."""
 

@@ -186,6 +186,7 @@ def _execute_episode(job: EpisodeJob, limits: Limits | None, render: bool, scrat
             "budget": spec.budget,
             "used": spec.budget_used,
             "operators": len(spec.procedure),
+            **({"planner_seconds": spec.planner_seconds} if spec.planner_seconds else {}),
         }
         if spec is not None
         else {},

@@ -7,7 +7,8 @@ from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
 from typing import Any
 
-from nesycr.reasoning.protocol import Reasoner, StageUsage
+from nesycr.errors import ConfigError
+from nesycr.reasoning.protocol import DomainModeller, Reasoner, StageUsage
 
 
 class Stopwatch:
@@ -60,6 +61,14 @@ class TimedReasoner:
 
     def write_code(self, request: Any) -> Any:
         return self._timed("write_code", request)
+
+    def propose_domain(self, request: Any) -> Any:
+        if not isinstance(self._inner, DomainModeller):
+            raise ConfigError(
+                f"the {self._inner.name!r} reasoner does not propose planning domains, which llm_dm needs; "
+                "run llm_dm with --reasoner offline"
+            )
+        return self._timed("propose_domain", request)
 
     def usage(self) -> Mapping[str, StageUsage]:
         return self._inner.usage()

@@ -61,6 +61,7 @@ def bench_command(
     from nesycr.bench.metrics import compute_metrics
     from nesycr.bench.plan import load_configs, plan_jobs
     from nesycr.bench.runner import run_bench
+    from nesycr.methods.registry import make_method
     from nesycr.reasoning.registry import make_reasoner
 
     console = Console()
@@ -87,7 +88,8 @@ def bench_command(
     if replay:
         options["cache_mode"] = "replay"
     try:
-        make_reasoner(reasoner, **options)  # a missing key or a bad setting fails here, before any work
+        # a missing key, a bad setting or a method that cannot run with this reasoner fails here, before any work
+        make_method(method, reasoner=make_reasoner(reasoner, **options))
         files = load_configs(configs, grid_seed=grid_seed, cell=cell)
         jobs = plan_jobs(
             files,

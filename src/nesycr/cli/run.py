@@ -145,6 +145,7 @@ def run_command(
     from nesycr.bench.episode import execute_episode
     from nesycr.bench.runner import EpisodeTimeout
     from nesycr.bench.runner import time_limit as time_limit_of
+    from nesycr.methods.registry import make_method
     from nesycr.reasoning.registry import make_reasoner
 
     console = Console()
@@ -167,7 +168,8 @@ def run_command(
     if replay:
         options["cache_mode"] = "replay"
     try:
-        make_reasoner(reasoner, **options)  # a missing key or a bad setting fails here, before any work
+        # a missing key, a bad setting or a method that cannot run with this reasoner fails here, before any work
+        make_method(method, reasoner=make_reasoner(reasoner, **options))
         job = _job(config, cell, episode, seed, method, reasoner, options, out, demo_dir, video)
         films = ", filming" if video else ""
         working = console.status(f"running the episode (demonstration, adaptation, synthesis, execution{films})...")

@@ -12,6 +12,7 @@ from nesycr.methods.problem import Method
 METHODS: Mapping[str, str] = {
     "nesycr": "nesycr.methods.nesycr:NeSyCR",
     "no_adaptation": "nesycr.methods.no_adaptation:NoAdaptation",
+    "llm_dm": "nesycr.methods.llm_dm:LLMDM",
 }
 """name -> "module:factory"; each factory takes keyword options (reasoner, budget, ...)."""
 

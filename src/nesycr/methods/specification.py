@@ -44,6 +44,8 @@ class TaskSpecification:
     """For each demonstrated operator, the recorded keyframe its transition ends at (merges skip some)."""
     model_repairs: tuple[str, ...] = ()
     """How the world model was mended after the code writer refused an operator, one line each."""
+    planner_seconds: float = 0.0
+    """Time spent in a classical planner (LLM-DM's Fast Downward); part of the symbolic time."""
 
     def to_json(self) -> str:
         return _SpecModel.from_spec(self).model_dump_json(indent=2)
@@ -147,6 +149,7 @@ class _SpecModel(_Strict):
     demonstrated: list[_OperatorModel] = []
     demonstrated_keyframes: list[int] = []
     model_repairs: list[str] = []
+    planner_seconds: float = 0.0
 
     @classmethod
     def from_spec(cls, spec: TaskSpecification) -> _SpecModel:
@@ -164,6 +167,7 @@ class _SpecModel(_Strict):
             demonstrated=[_OperatorModel.of(op) for op in spec.demonstrated],
             demonstrated_keyframes=list(spec.demonstrated_keyframes),
             model_repairs=list(spec.model_repairs),
+            planner_seconds=spec.planner_seconds,
         )
 
     def to_spec(self, source: str) -> TaskSpecification:
@@ -185,4 +189,5 @@ class _SpecModel(_Strict):
             demonstrated=tuple(op.to_operator(source) for op in self.demonstrated),
             demonstrated_keyframes=tuple(self.demonstrated_keyframes),
             model_repairs=tuple(self.model_repairs),
+            planner_seconds=self.planner_seconds,
         )

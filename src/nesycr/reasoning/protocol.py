@@ -131,6 +131,28 @@ class CodeRequest:
 
 
 @dataclass(frozen=True)
+class DomainRequest:
+    """Propose the planning domain a classical planner searches in the target (LLM-DM).
+
+    `refinement` 0 asks for the first domain; a later one refines `previous`, which found
+    no plan for the reason in `failure` (the planner's own words).
+    """
+
+    instruction: str
+    objects: tuple[str, ...]
+    predicates: PredicateSet
+    embodiment: Embodiment
+    demonstration: tuple[Operator, ...]
+    state: State
+    """The target's initial state, as the problem will state it."""
+    goal: tuple[Literal, ...]
+    refinement: int = 0
+    previous: tuple[Operator, ...] = ()
+    failure: str = ""
+    images: tuple[Image, ...] = ()
+
+
+@dataclass(frozen=True)
 class StageUsage:
     """What one stage cost: calls, tokens, seconds, and re-asks after unparsable answers."""
 
@@ -182,6 +204,15 @@ class Reasoner(Protocol):
 
     def usage(self) -> Mapping[str, StageUsage]:
         """Cumulative usage per stage name since the reasoner was made."""
+        ...
+
+
+@runtime_checkable
+class DomainModeller(Protocol):
+    """A reasoner that can also propose planning domains (what LLM-DM asks of it)."""
+
+    def propose_domain(self, request: DomainRequest) -> tuple[Operator, ...]:
+        """The actions the planner may use, ground over the request's objects, each named uniquely."""
         ...
 
 

@@ -7,17 +7,20 @@ only executes plans never imports it.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections import Counter
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
 
 from nesycr.errors import SymbolicError
 from nesycr.symbolic.atoms import Condition, Forall, Literal, State, check_name, condition_literals, state_of
 from nesycr.symbolic.execution import Typing
-from nesycr.symbolic.operators import Parameter, Schema
+from nesycr.symbolic.operators import Operator, Parameter, Schema
 from nesycr.symbolic.predicates import PredicateSet
 
 ROOT_TYPE = "object"
+THING = "thing"
+"""The type our operators' `forall`s range over: every object, declared below `object`."""
 
 
 @dataclass(frozen=True)
@@ -130,3 +133,29 @@ class PlanStep:
 
     def __str__(self) -> str:
         return f"({' '.join((self.name, *self.args))})"
+
+
+GROUND_REQUIREMENTS = (":strips", ":typing", ":negative-preconditions", ":universal-preconditions")
+
+
+def operator_domain(
+    name: str, operators: Sequence[Operator], objects: Sequence[str], predicates: PredicateSet
+) -> Domain:
+    """Ground operators as a PDDL domain: one action without parameters each, the objects as constants.
+
+    A planner then searches exactly the actions given. Action names must differ without
+    regard to case, as PDDL's do.
+    """
+    counts = Counter(op.name.lower() for op in operators)
+    twice = sorted(n for n, c in counts.items() if c > 1)
+    if twice:
+        raise SymbolicError(f"domain {name}: several actions are called {', '.join(twice)} (PDDL names ignore case)")
+    return Domain(
+        name,
+        GROUND_REQUIREMENTS,
+        ((THING, ROOT_TYPE),),
+        tuple((o, THING) for o in objects),
+        predicates,
+        tuple((p.name, tuple(Parameter(f"?a{i + 1}", THING) for i in range(p.arity))) for p in predicates),
+        tuple(Schema(op.name, (), op.preconditions, op.effects, op.description) for op in operators),
+    )

@@ -13,6 +13,7 @@ import time
 from collections.abc import Iterable, Mapping
 
 from nesycr.errors import ReasonerError
+from nesycr.reasoning.offline.domain import propose_domain
 from nesycr.reasoning.offline.families import Family, family_of, state_family
 from nesycr.reasoning.offline.labelling import label
 from nesycr.reasoning.offline.library import library
@@ -33,6 +34,7 @@ from nesycr.reasoning.offline.search import DEFAULT_EFFORT, Effort, ground, type
 from nesycr.reasoning.protocol import (
     STAGES,
     CodeRequest,
+    DomainRequest,
     GoalRequest,
     ObservationRequest,
     PatchRequest,
@@ -69,7 +71,7 @@ class OfflineReasoner:
 
     def _count(self, stage: str, started: float, failed: bool = False) -> None:
         spent = StageUsage(calls=1, seconds=time.perf_counter() - started, failures=int(failed))
-        self._usage[stage] = self._usage[stage] + spent
+        self._usage[stage] = self._usage.get(stage, StageUsage()) + spent
 
     def usage(self) -> Mapping[str, StageUsage]:
         return dict(self._usage)
@@ -143,6 +145,17 @@ class OfflineReasoner:
             raise
         self._count("write_code", started)
         return program
+
+    def propose_domain(self, request: DomainRequest) -> tuple[Operator, ...]:
+        """LLM-DM's domain: the demonstration lifted, widened by each refinement (`offline.domain`)."""
+        started = time.perf_counter()
+        try:
+            actions = propose_domain(request)
+        except ReasonerError:
+            self._count("propose_domain", started, failed=True)
+            raise
+        self._count("propose_domain", started)
+        return actions
 
     # ------------------------------------------------------------------ repair
 
