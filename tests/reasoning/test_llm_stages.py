@@ -146,6 +146,19 @@ def test_usage_counts_calls_and_tokens_per_stage(server: HTTPServer, fake: FakeV
     assert [r.stage for r in reasoner.records()] == ["label_transition", "write_code"]
 
 
+def test_each_record_keeps_the_prompt_as_sent_and_the_answer_for_the_episode_page(
+    server: HTTPServer, fake: FakeVLM
+) -> None:
+    fake.queue(GOOD["label_transition"])
+    reasoner = reasoner_for(settings_for(server))
+    reasoner.label_transition(transition_request())
+    record = reasoner.records()[0]
+    sent = fake.bodies[0]["messages"]
+    assert record.prompt.startswith("[system]\n") and "\n\n[user]\n" in record.prompt
+    assert text_of(sent[1]).splitlines()[0] in record.prompt
+    assert record.answer == GOOD["label_transition"]
+
+
 def test_images_can_be_switched_off_for_text_only_models(server: HTTPServer, fake: FakeVLM) -> None:
     fake.queue(GOOD["label_transition"])
     reasoner_for(settings_for(server, images=False)).label_transition(transition_request())
