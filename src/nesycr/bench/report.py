@@ -5,12 +5,15 @@ from __future__ import annotations
 
 import csv
 import io
-from collections.abc import Sequence
-from dataclasses import dataclass
+import json
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from nesycr.bench.metrics import Metrics, compute_metrics
 from nesycr.bench.results import EpisodeResult, read_results
+from nesycr.bench.shards import check_mergeable
 from nesycr.env.variation import describe as describe_variation
 from nesycr.errors import BenchError
 from nesycr.vocabulary import AXIS_CATEGORY, CATEGORIES, DENSITIES, DENSITY_LABEL
@@ -24,6 +27,10 @@ class RunSummary:
     results: tuple[EpisodeResult, ...]
     folder: Path | None = None
     """The run folder, where the pages of failing episodes are (None for a bare results file)."""
+    settings: Mapping[str, Any] = field(default_factory=dict)
+    """Its run.json (empty for a bare results file)."""
+    shards: tuple[RunSummary, ...] = ()
+    """For a merged run: the shard runs it joins, each with its own folder."""
 
     def cell(self, category: str, density: str) -> Metrics:
         return compute_metrics(
@@ -53,7 +60,25 @@ def load_run(path: Path, label: str | None = None) -> RunSummary:
             "`nesycr bench` that has finished at least one episode"
         )
     folder = path if path.is_dir() else None
-    return RunSummary(label or (path.name if path.is_dir() else path.stem), tuple(results), folder)
+    settings: dict[str, Any] = {}
+    if folder is not None and (folder / "run.json").is_file():
+        try:
+            settings = json.loads((folder / "run.json").read_text(encoding="utf-8"))
+        except (OSError, ValueError) as exc:
+            raise BenchError(f"{folder / 'run.json'} cannot be read ({exc}); it is not a run's settings") from None
+    return RunSummary(label or (path.name if path.is_dir() else path.stem), tuple(results), folder, settings)
+
+
+def merge_shards(shards: Sequence[RunSummary], label: str | None = None) -> RunSummary:
+    """The shards of one run as that run: refused unless they are exactly its N shards, alike in every setting."""
+    check_mergeable([(str(s.folder or s.label), s.settings) for s in shards])
+    results = tuple(r for s in shards for r in s.results)
+    keys = [(r.config, r.episode_id, r.seed, r.method) for r in results]
+    if len(set(keys)) != len(keys):
+        raise BenchError("two shards hold the same episode; they are not shards of one run")
+    methods = "+".join(shards[0].settings.get("method", ())) or shards[0].label
+    name = label or f"{methods} ({len(shards)} shards merged)"
+    return RunSummary(name, results, None, shards[0].settings, tuple(shards))
 
 
 def markdown_table(runs: Sequence[RunSummary]) -> str:

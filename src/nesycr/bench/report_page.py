@@ -73,13 +73,15 @@ def _metrics_table(runs: Sequence[RunSummary]) -> str:
 
 
 def _page_link(run: RunSummary, result: EpisodeResult, out: Path) -> str:
-    if run.folder is None:
-        return ""
-    page = episode_page_folder(run.folder / "episodes", result.config, result.episode_id, result.seed, result.method)
-    page = page / "index.html"
-    if not page.is_file():
-        return "<span class='why'>no page (run before pages were kept)</span>"
-    return f"<a href='{_e(Path(os.path.relpath(page, out)).as_posix())}'>page</a>"
+    folders = [s.folder for s in run.shards] if run.shards else [run.folder]
+    for folder in folders:
+        if folder is None:
+            continue
+        where = episode_page_folder(folder / "episodes", result.config, result.episode_id, result.seed, result.method)
+        page = where / "index.html"
+        if page.is_file():
+            return f"<a href='{_e(Path(os.path.relpath(page, out)).as_posix())}'>page</a>"
+    return "<span class='why'>no page kept</span>"
 
 
 def _failures(runs: Sequence[RunSummary], out: Path) -> str:

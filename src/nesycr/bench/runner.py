@@ -38,6 +38,7 @@ from rich.progress import (
 from nesycr.bench.defaults import DEFAULT_EPISODE_TIMEOUT
 from nesycr.bench.jobs import EpisodeJob
 from nesycr.bench.results import EpisodeResult, ResultLog, dump_json, read_results, unwritable
+from nesycr.bench.shards import Shard, run_digest, run_settings
 from nesycr.errors import BenchError
 
 EpisodeFunction = Callable[[EpisodeJob], EpisodeResult]
@@ -117,10 +118,6 @@ def die_with_parent(parent: int) -> None:
         os._exit(1)
 
 
-def _settings(jobs: Sequence[EpisodeJob], function: str) -> dict[str, object]:
-    return {"function": function, "jobs": sorted(j.key for j in jobs)}
-
-
 @contextmanager
 def run_lock(run_dir: Path) -> Iterator[None]:
     """One writer per run folder: an exclusive lock on `run_dir/.lock`, held while the run lasts.
@@ -148,9 +145,21 @@ def run_lock(run_dir: Path) -> Iterator[None]:
         os.close(fd)
 
 
-def prepare_run(run_dir: Path, jobs: Sequence[EpisodeJob], function: str, resume: bool) -> ResultLog:
+SETTING_WORDS = {
+    "jobs": "episodes",
+    "episodes": "episode configurations",
+    "reasoner_options": "reasoner options",
+    "function": "episode function",
+    "method": "method",
+}
+
+
+def prepare_run(
+    run_dir: Path, jobs: Sequence[EpisodeJob], function: str, resume: bool, shard: tuple[Shard, str] | None = None
+) -> ResultLog:
+    """Check or write run.json; `shard` is the part and the digest of the whole run it belongs to."""
     settings_path = run_dir / "run.json"
-    settings = _settings(jobs, function)
+    settings = run_settings(jobs, function, *(shard if shard is not None else (None, run_digest(jobs))))
     if settings_path.exists() or settings_path.is_symlink():
         if not resume:
             raise BenchError(f"{run_dir} already holds a run; pass --resume to continue it, or another --out")
@@ -161,9 +170,13 @@ def prepare_run(run_dir: Path, jobs: Sequence[EpisodeJob], function: str, resume
                 f"{settings_path} cannot be read ({exc}); it is not a run's settings, so this folder cannot be "
                 "resumed: start a new run folder"
             ) from None
-        if previous != settings:
+        # a run.json written before a setting was recorded is compared on what it has
+        if not isinstance(previous, dict) or "jobs" not in previous:
+            raise BenchError(f"{settings_path} is not a run's settings; start a new run folder")
+        differing = [SETTING_WORDS.get(k, k) for k in settings if k in previous and previous[k] != settings[k]]
+        if differing:
             raise BenchError(
-                f"{run_dir} holds a run with other episodes or another method; resume it with the same "
+                f"{run_dir} holds a run with other {', '.join(differing)}; resume it with the same "
                 "arguments, or start a new run folder"
             )
     else:
@@ -184,20 +197,25 @@ def run_bench(
     show_progress: bool = True,
     on_result: Callable[[EpisodeResult], None] | None = None,
     time_limit_s: float | None = None,
+    shard: Shard | None = None,
 ) -> list[EpisodeResult]:
     """Run every job not yet in the run folder; return all results of the run in file order.
 
     With `time_limit_s`, no episode starts once that many seconds have passed (those running
     finish, each within its own timeout); the run then ends with a `BenchError` that says how
-    far it got, and `resume` runs the rest.
+    far it got, and `resume` runs the rest. With `shard`, `jobs` is the whole run and only
+    the shard's part of it runs here (`nesycr.bench.shards`).
     """
+    part = (shard, run_digest(jobs)) if shard is not None else None
+    if shard is not None:
+        jobs = shard.select(jobs)
     keys = [j.key for j in jobs]
     if len(set(keys)) != len(keys):
         raise BenchError("the job list repeats an episode; each (config, episode, seed, method) runs once")
     stop_at = None if time_limit_s is None else time.monotonic() + time_limit_s
     with run_lock(run_dir):
         results = _run_locked(
-            jobs, run_dir, workers, resume, function, episode_timeout, show_progress, on_result, stop_at
+            jobs, run_dir, workers, resume, function, episode_timeout, show_progress, on_result, stop_at, part
         )
     if stop_at is not None and len(results) < len(jobs):
         raise BenchError(
@@ -217,8 +235,9 @@ def _run_locked(
     show_progress: bool,
     on_result: Callable[[EpisodeResult], None] | None,
     stop_at: float | None,
+    part: tuple[Shard, str] | None,
 ) -> list[EpisodeResult]:
-    log = prepare_run(run_dir, jobs, function, resume)
+    log = prepare_run(run_dir, jobs, function, resume, part)
     pending = [j for j in jobs if j.key not in log]
     done_before = len(jobs) - len(pending)
     progress = Progress(

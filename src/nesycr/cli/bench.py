@@ -55,12 +55,17 @@ def bench_command(
     video: Annotated[
         str, typer.Option(help="off, or failures: film each failing episode beside its page in <out>/episodes.")
     ] = "off",
+    shard: Annotated[
+        str | None,
+        typer.Option(help="K/N: run only every N-th episode, from the K-th (merge with `nesycr report --merge`)."),
+    ] = None,
 ) -> None:
     """Evaluate a method on reference configs or our grid; SR/GC/PD with `nesycr report`."""
     from nesycr.bench.jobs import Video
     from nesycr.bench.metrics import compute_metrics
     from nesycr.bench.plan import load_configs, plan_jobs
     from nesycr.bench.runner import run_bench
+    from nesycr.bench.shards import parse_shard
     from nesycr.methods.registry import make_method
     from nesycr.reasoning.registry import make_reasoner
 
@@ -106,10 +111,18 @@ def bench_command(
             ids = sorted({e.episode_id for f in files for e in f.episodes})
             shown = ", ".join(map(str, ids[:10])) + (", ..." if len(ids) > 10 else "")
             raise typer.BadParameter(f"--episodes {episodes} selects no episode; the configs' ids are {shown}")
+        part = parse_shard(shard) if shard is not None else None
         n_workers = (os.cpu_count() or 1) if workers < 0 else workers
-        console.print(f"{len(jobs)} episodes, {n_workers} worker(s), results in {out}/results.jsonl")
+        share = f" (shard {part}: {len(part.select(jobs))} of {len(jobs)})" if part is not None else ""
+        console.print(f"{len(jobs)} episodes{share}, {n_workers} worker(s), results in {out}/results.jsonl")
         results = run_bench(
-            jobs, out, workers=n_workers, resume=resume, episode_timeout=episode_timeout, time_limit_s=time_limit
+            jobs,
+            out,
+            workers=n_workers,
+            resume=resume,
+            episode_timeout=episode_timeout,
+            time_limit_s=time_limit,
+            shard=part,
         )
     except NesycrError as exc:
         console.print(f"[red]error:[/] {exc}")

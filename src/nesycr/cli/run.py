@@ -128,7 +128,7 @@ def run_command(
     ] = None,
     episode: Annotated[int | None, typer.Option(help="episode_id within --config (default: its first).")] = None,
     seed: Annotated[int, typer.Option(help="Scene seed.")] = 0,
-    method: Annotated[str, typer.Option(help="nesycr, no_adaptation or llm_dm (see `nesycr.methods.registry`).")] = "nesycr",
+    method: Annotated[str, typer.Option(help="nesycr, no_adaptation or llm_dm.")] = "nesycr",
     reasoner: Annotated[str, typer.Option(help="offline (default, no network) or llm.")] = "offline",
     model: Annotated[str | None, typer.Option(help="Model name for --reasoner llm.")] = None,
     base_url: Annotated[str | None, typer.Option(help="OpenAI-compatible endpoint for --reasoner llm.")] = None,
