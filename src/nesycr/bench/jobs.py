@@ -5,8 +5,9 @@ from __future__ import annotations
 from enum import StrEnum
 from typing import Any
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, field_validator
 
+from nesycr.bench.perturbation import parse_perturbation
 from nesycr.bench.results import EpisodeResult, ErrorRecord, episode_key
 from nesycr.env.config import ConfigFile, EpisodeConfig, ScenarioSide, Side
 from nesycr.vocabulary import Cell
@@ -43,6 +44,13 @@ class EpisodeJob(BaseModel):
     failures_only: bool = False
     """Write to `artifacts_dir` only when the episode fails (the bench keeps a page per failure)."""
     video: Video = Video.OFF
+    perturbation: str | None = None
+    """`drop=R` or `noise=R`: the demonstration's scene graphs as the method sees them (Table 12)."""
+
+    @field_validator("perturbation")
+    @classmethod
+    def _perturbation(cls, value: str | None) -> str | None:
+        return None if value is None else str(parse_perturbation(value))
 
     @classmethod
     def of(cls, config: ConfigFile, episode: EpisodeConfig, **options: Any) -> EpisodeJob:
@@ -72,6 +80,7 @@ class EpisodeJob(BaseModel):
             axis=self.cell.axis,
             density=self.cell.density,
             n_subtasks=len(self.episode.target_subtasks),
+            perturbation=self.perturbation or "",
             **outcome,
         )
 

@@ -39,6 +39,7 @@ def plan_jobs(
     demo_dir: Path | None = None,
     pages_dir: Path | None = None,
     video: Video = Video.OFF,
+    perturbation: str | None = None,
     episodes: Sequence[int] | None = None,
 ) -> list[EpisodeJob]:
     """One job per (file, episode, seed), optionally only the given episode ids.
@@ -69,6 +70,7 @@ def plan_jobs(
                 artifacts_dir=str(pages) if pages is not None else None,
                 failures_only=True,
                 video=video,
+                perturbation=perturbation,
             )
         )
     return jobs

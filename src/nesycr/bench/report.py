@@ -111,7 +111,22 @@ def markdown_table(runs: Sequence[RunSummary]) -> str:
         "reference variant is over all episodes against the goal label."
     )
     lines += ["", *seed_table(runs)]
+    if any(r.perturbation for run in runs for r in run.results):
+        lines += ["", *perturbation_table(runs)]
     return "\n".join(lines) + "\n"
+
+
+def perturbation_table(runs: Sequence[RunSummary]) -> list[str]:
+    """Table 12's layout: each run under each scene-graph perturbation it was run with."""
+    lines = ["| Run | scene graph | SR | GC | PD | episodes |", "|---|---|---|---|---|---|"]
+    for run in runs:
+        for kind in sorted({r.perturbation for r in run.results}):
+            m = compute_metrics([r for r in run.results if r.perturbation == kind])
+            lines.append(
+                f"| {run.label} | {kind or 'as observed'} | {m.sr.percent()} | {m.gc.percent()} | "
+                f"{m.pd.percent()} | {m.n} |"
+            )
+    return [*lines, "", "drop=R removes a share R of the demonstration's relations, noise=R adds as many wrong ones."]
 
 
 def seed_rows(runs: Sequence[RunSummary]) -> list[tuple[str, int, str, int]]:

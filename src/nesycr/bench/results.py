@@ -72,6 +72,8 @@ class EpisodeResult(BaseModel):
     """Per reasoner stage: calls, tokens, seconds, re-asks (the protocol's own record, validated)."""
     adaptation: dict[str, Any] = Field(default_factory=dict)
     policy_status: str = ""
+    perturbation: str = ""
+    """The demonstration's scene-graph perturbation (`drop=0.1`, `noise=0.1`), empty for none."""
 
     @property
     def key(self) -> str:

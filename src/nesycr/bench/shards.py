@@ -19,7 +19,7 @@ from typing import Any
 from nesycr.bench.jobs import EpisodeJob
 from nesycr.errors import BenchError
 
-MERGED_SETTINGS = ("function", "method", "reasoner", "reasoner_options", "episodes")
+MERGED_SETTINGS = ("function", "method", "reasoner", "reasoner_options", "perturbation", "episodes")
 """The settings every shard of one run must share, as run.json names them."""
 
 
@@ -64,6 +64,7 @@ def run_settings(jobs: Sequence[EpisodeJob], function: str, shard: Shard | None,
         "method": sorted({j.method for j in jobs}),
         "reasoner": sorted({j.reasoner for j in jobs}),
         "reasoner_options": first.reasoner_options if first is not None else {},
+        "perturbation": sorted({j.perturbation or "" for j in jobs}),
         "episodes": whole,
         "shard": [shard.index, shard.count] if shard is not None else None,
     }

@@ -12,6 +12,7 @@ import time
 from pathlib import Path
 
 from nesycr.bench.jobs import EpisodeJob, Video
+from nesycr.bench.perturbation import parse_perturbation
 from nesycr.bench.renaming import alias_map, rename_names, rename_state, renamed_api
 from nesycr.bench.timing import Stopwatch
 from nesycr.env.api_spec import api_reference
@@ -76,9 +77,14 @@ def transfer_problem(
     `names` maps every object to the alias the method sees (empty: the real names).
     """
     target = job.side(Side.TARGET)
+    states = demo.states
+    if job.perturbation is not None:
+        states = parse_perturbation(job.perturbation).apply(
+            states, demo.objects, seed=job.seed, config=job.config_name, episode_id=job.episode_id
+        )
     return TransferProblem(
         instruction=demo.instruction,
-        demo_states=tuple(rename_state(s, names) for s in demo.states),
+        demo_states=tuple(rename_state(s, names) for s in states),
         demo_objects=rename_names(demo.objects, names),
         target_state=rename_state(target_state, names),
         target_objects=rename_names(target_objects, names),

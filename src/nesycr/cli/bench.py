@@ -55,6 +55,10 @@ def bench_command(
     video: Annotated[
         str, typer.Option(help="off, or failures: film each failing episode beside its page in <out>/episodes.")
     ] = "off",
+    perturb: Annotated[
+        str | None,
+        typer.Option(help="drop=R or noise=R: remove, or add wrong, relations in the demonstration (Table 12)."),
+    ] = None,
     shard: Annotated[
         str | None,
         typer.Option(help="K/N: run only every N-th episode, from the K-th (merge with `nesycr report --merge`)."),
@@ -63,6 +67,7 @@ def bench_command(
     """Evaluate a method on reference configs or our grid; SR/GC/PD with `nesycr report`."""
     from nesycr.bench.jobs import Video
     from nesycr.bench.metrics import compute_metrics
+    from nesycr.bench.perturbation import parse_perturbation
     from nesycr.bench.plan import load_configs, plan_jobs
     from nesycr.bench.runner import run_bench
     from nesycr.bench.shards import parse_shard
@@ -95,6 +100,8 @@ def bench_command(
     try:
         # a missing key, a bad setting or a method that cannot run with this reasoner fails here, before any work
         make_method(method, reasoner=make_reasoner(reasoner, **options))
+        if perturb is not None:
+            perturb = str(parse_perturbation(perturb))
         files = load_configs(configs, grid_seed=grid_seed, cell=cell)
         jobs = plan_jobs(
             files,
@@ -105,6 +112,7 @@ def bench_command(
             demo_dir=demo_dir or out / "demos",
             pages_dir=out / "episodes",
             video=Video(video),
+            perturbation=perturb,
             episodes=wanted,
         )
         if not jobs:

@@ -27,6 +27,7 @@ def _job(
     out: Path,
     demo_dir: Path | None,
     video: bool,
+    perturb: str | None,
 ) -> Any:
     from nesycr.bench.defaults import DEFAULT_CONFIG_NAME, DEFAULT_EPISODE
     from nesycr.bench.jobs import EpisodeJob, Video
@@ -49,6 +50,7 @@ def _job(
         demo_dir=str(demo_dir) if demo_dir else None,
         artifacts_dir=str(out),
         video=Video.ON if video else Video.OFF,
+        perturbation=perturb,
     )
 
 
@@ -140,6 +142,9 @@ def run_command(
     video: Annotated[
         bool, typer.Option(help="Film the demonstration and the program (MP4, front and overview cameras).")
     ] = True,
+    perturb: Annotated[
+        str | None, typer.Option(help="drop=R or noise=R: perturb the demonstration's scene graphs (Table 12).")
+    ] = None,
 ) -> None:
     """Record (or load) the demonstration, adapt it to the target, write the program, run it, judge it."""
     from nesycr.bench.episode import execute_episode
@@ -170,7 +175,7 @@ def run_command(
     try:
         # a missing key, a bad setting or a method that cannot run with this reasoner fails here, before any work
         make_method(method, reasoner=make_reasoner(reasoner, **options))
-        job = _job(config, cell, episode, seed, method, reasoner, options, out, demo_dir, video)
+        job = _job(config, cell, episode, seed, method, reasoner, options, out, demo_dir, video, perturb)
         films = ", filming" if video else ""
         working = console.status(f"running the episode (demonstration, adaptation, synthesis, execution{films})...")
         with working, time_limit_of(time_limit):

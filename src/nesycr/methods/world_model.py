@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 from nesycr.errors import UNRECOVERABLE, ReasonerError, SymbolicError
 from nesycr.methods.goal import default_goal
+from nesycr.methods.relation_filter import steady_relations
 from nesycr.reasoning.protocol import GoalRequest, Image, Reasoner, TransitionRequest
 from nesycr.symbolic.atoms import Literal, State
 from nesycr.symbolic.execution import Typing, apply_effects, unmet_preconditions
@@ -91,6 +92,8 @@ class SymbolicWorldModel:
     trace: tuple[LabelAttempt, ...]
     predicates: PredicateSet = DEFAULT_PREDICATES
     repairs: tuple[ModelRepair, ...] = ()
+    relation_fixes: int = 0
+    """Relation readings that flickered while nothing handled their objects, read as their neighbours say."""
 
     @property
     def reasks(self) -> int:
@@ -217,7 +220,8 @@ def build_world_model(
         raise ReasonerError("the demonstration has no states; record at least the reset keyframe")
     for state in states:
         predicates.check_all(state)
-    kept_states, kept_keyframes = merge_unchanged(states)
+    steady, relation_fixes = steady_relations(states)
+    kept_states, kept_keyframes = merge_unchanged(steady)
     kept, keyframes = list(kept_states), list(kept_keyframes)
     labeller = _Labeller(instruction, objects, reasoner, predicates, images, max_tries)
     operators: list[Operator] = []
@@ -271,4 +275,5 @@ def build_world_model(
         trace=tuple(labeller.trace),
         predicates=predicates,
         repairs=tuple(repairs),
+        relation_fixes=relation_fixes,
     )
