@@ -15,14 +15,14 @@ After that it has nothing left to add, and says so.
 from __future__ import annotations
 
 from collections import Counter
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Sequence
 
 from nesycr.errors import ReasonerError
 from nesycr.reasoning.offline.families import family_of, state_family
 from nesycr.reasoning.offline.library import library, translate_schema
 from nesycr.reasoning.offline.lifting import lift_all
 from nesycr.reasoning.offline.roles import infer_roles, operator_changes
-from nesycr.reasoning.offline.search import ground, typed_pools
+from nesycr.reasoning.offline.search import distinct, ground, ground_library, typed_pools
 from nesycr.reasoning.protocol import DomainRequest
 from nesycr.symbolic.operators import Operator
 
@@ -46,25 +46,13 @@ def propose_domain(request: DomainRequest) -> tuple[Operator, ...]:
     if request.refinement >= 1:
         actions += [op for schema in schemas for op in ground(translate_schema(schema, family), pools)]
     if request.refinement >= 2:
-        for entry in library(family):
-            links = entry.links
-
-            def linked(binding: Mapping[str, str], links: tuple[tuple[str, str], ...] = links) -> bool:
-                return all(roles.handle_of.get(binding[h]) == binding[z] for h, z in links)
-
-            actions += ground(entry.schema, pools, linked)
+        actions += ground_library(library(family), roles, pools)
     return named_apart(actions)
 
 
 def named_apart(actions: Sequence[Operator]) -> tuple[Operator, ...]:
     """Distinct actions only (same preconditions and effects: one), with names unique regardless of case."""
-    seen: set[tuple[object, ...]] = set()
-    kept: list[Operator] = []
-    for op in actions:
-        key = (frozenset(op.preconditions), frozenset(op.effects))
-        if key not in seen:
-            seen.add(key)
-            kept.append(op)
+    kept = distinct(actions)
     uses: Counter[str] = Counter()
     out = []
     for op in kept:

@@ -30,7 +30,7 @@ from nesycr.reasoning.offline.repair import (
     substitute_repair,
 )
 from nesycr.reasoning.offline.roles import Roles, infer_roles, operator_changes, state_changes
-from nesycr.reasoning.offline.search import DEFAULT_EFFORT, Effort, ground, typed_pools
+from nesycr.reasoning.offline.search import DEFAULT_EFFORT, Effort, distinct, ground, ground_library, typed_pools
 from nesycr.reasoning.protocol import (
     STAGES,
     CodeRequest,
@@ -223,21 +223,7 @@ class OfflineReasoner:
     def _actions(self, roles: Roles, family: Family, objects: set[str], request: PatchRequest) -> tuple[Operator, ...]:
         """Library and demonstrated schemas grounded over the pool, duplicates dropped, order kept."""
         pools = typed_pools(roles, objects)
-        out: list[Operator] = []
-        seen: set[tuple[object, ...]] = set()
-        for entry in library(family):
-            links = entry.links
-
-            def linked(binding: Mapping[str, str], links: tuple[tuple[str, str], ...] = links) -> bool:
-                return all(roles.handle_of.get(binding[h]) == binding[z] for h, z in links)
-
-            out.extend(ground(entry.schema, pools, linked))
+        out = ground_library(library(family), roles, pools)
         for schema in lift_all(request.demonstration, roles):
             out.extend(ground(schema, pools))
-        unique: list[Operator] = []
-        for op in out:
-            key = (frozenset(op.preconditions), frozenset(op.effects))
-            if key not in seen:
-                seen.add(key)
-                unique.append(op)
-        return tuple(unique)
+        return tuple(distinct(out))

@@ -9,12 +9,16 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Callable, Iterable, Mapping, Sequence
+from typing import TYPE_CHECKING
 
 from nesycr.reasoning.offline.naming import action_name
 from nesycr.reasoning.offline.roles import Roles
 from nesycr.symbolic.atoms import Literal, State
 from nesycr.symbolic.execution import UNIVERSAL_TYPES, Typing, apply_effects, unmet_preconditions
 from nesycr.symbolic.operators import Operator, Schema
+
+if TYPE_CHECKING:
+    from nesycr.reasoning.offline.library import LibraryEntry
 
 DEFAULT_EFFORT = 50_000
 """States one repair request may generate over all its searches (about a second or two)."""
@@ -38,6 +42,33 @@ def ground(
         out.append(
             Operator(action_name(op.preconditions, op.effects), op.preconditions, op.effects, schema.description)
         )
+    return out
+
+
+def ground_library(
+    entries: Iterable[LibraryEntry], roles: Roles, pools: Mapping[str, Sequence[str]]
+) -> list[Operator]:
+    """Every library schema ground over the pools, a handle only with the lid or drawer it moves."""
+    out: list[Operator] = []
+    for entry in entries:
+        links = entry.links
+
+        def linked(binding: Mapping[str, str], links: tuple[tuple[str, str], ...] = links) -> bool:
+            return all(roles.handle_of.get(binding[h]) == binding[z] for h, z in links)
+
+        out.extend(ground(entry.schema, pools, linked))
+    return out
+
+
+def distinct(actions: Iterable[Operator]) -> list[Operator]:
+    """The first of each set of actions with the same preconditions and effects, in order."""
+    seen: set[tuple[object, ...]] = set()
+    out: list[Operator] = []
+    for op in actions:
+        key = (frozenset(op.preconditions), frozenset(op.effects))
+        if key not in seen:
+            seen.add(key)
+            out.append(op)
     return out
 
 
