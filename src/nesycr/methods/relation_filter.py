@@ -1,19 +1,19 @@
 """Relations read at rest: a relation between objects the robot is not moving does not flicker.
 
-Between two of the robot's actions on an object (reaching around it, holding it, attached
-to it), the object's relations (`OnTopOf`, `InsideOf`, `OverOf`) can only change if
-something else moves it, and such a change persists. So a
-relation that is absent in one keyframe of such a stretch and present in the keyframes on
-both sides of it (or present in one and absent around it) was misread, and is read as its
-neighbours say. The first keyframe of a stretch is judged by the two after it (what an
-action set down), the very last keyframe of the demonstration by the two before it (the
-scene at rest). A change that lasts two keyframes or more is kept: it happened. And an
-object is above another without contact (`OverOf`) only while the robot holds it: nothing
-else keeps it up, so an `OverOf` of an object not held is a misreading too.
+The robot moves an object's relations (`OnTopOf`, `InsideOf`, `OverOf`) by carrying it (in
+the steps where it holds the object before or after) or by pushing it (with the open tool
+around it before and after). A change in any other step is something else moving the
+object, or a change in how it is read (a cup over it, a closed tool pushing it), and such a
+change persists. So within a stretch between such steps, a reading that differs from the
+readings on both sides of it was misread and is read as they say; the first keyframe of a
+stretch is judged by the two after it (what an action set down), the very last keyframe of
+the demonstration by the two before it (the scene at rest). A change that lasts two
+keyframes or more is kept: it happened. And an object is above another without contact
+(`OverOf`) only while the robot holds it: nothing else keeps it up.
 
-On the recorded demonstrations of the reference grid nothing flickers, so this changes
-nothing there; it is what keeps a perturbed scene graph (the paper's Table 12: 10% of the
-relations removed, or wrong ones added) from becoming operators of its own.
+On the recorded reference demonstrations (seed 0) this changes no reading; it keeps a
+perturbed scene graph (the paper's Table 12: 10% of the relations removed, or wrong ones
+added) from turning misreadings into operators.
 """
 
 from __future__ import annotations
@@ -23,10 +23,11 @@ from collections.abc import Sequence
 from nesycr.symbolic.atoms import Atom, State
 
 RELATIONS = frozenset({"OnTopOf", "InsideOf", "OverOf"})
-ENCLOSING = frozenset({"GripperSurrounding", "VacuumAligned"})
-"""The effector atoms that name the object the open tool is around."""
 HOLDING = frozenset({"GripperHolding", "VacuumAttached"})
 """The effector atoms that name the object the robot carries."""
+ENCLOSING = frozenset({"GripperSurrounding", "VacuumAligned"})
+"""The effector atoms that name the object the open tool is around: around it before and after
+a step, the tool may have pushed it (a sweep)."""
 
 
 def _named(state: State, predicates: frozenset[str]) -> set[str]:
@@ -36,9 +37,11 @@ def _named(state: State, predicates: frozenset[str]) -> set[str]:
 def steady_relations(states: Sequence[State]) -> tuple[tuple[State, ...], int]:
     """The states with every flickering relation read as its neighbours say, and how many readings changed."""
     held = [_named(state, HOLDING) for state in states]
-    enclosed = [_named(state, ENCLOSING) for state in states]
-    handled = [h | e for h, e in zip(held, enclosed, strict=True)]
-    moved: list[set[str]] = [set(), *(handled[k - 1] | handled[k] for k in range(1, len(states)))]
+    around = [_named(state, ENCLOSING) for state in states]
+    moved: list[set[str]] = [
+        set(),
+        *(held[k - 1] | held[k] | (around[k - 1] & around[k]) for k in range(1, len(states))),
+    ]
     relations = sorted({a for state in states for a in state if a.predicate in RELATIONS}, key=str)
     fixed = [set(state) for state in states]
     changed = 0
@@ -50,10 +53,12 @@ def steady_relations(states: Sequence[State]) -> tuple[tuple[State, ...], int]:
         objects = set(relation.args)
         values = [relation in state for state in states]
         cuts = [k for k in range(1, len(states)) if objects & moved[k]]
+        overruled: list[tuple[int, bool]] = []
         for low, high in zip([0, *cuts], [*cuts, len(states)], strict=True):
-            for k, value in _steadied(values[low:high], at_end=high == len(states)):
-                if not (value and relation.predicate == "OverOf" and relation.args[0] not in held[low + k]):
-                    changed += _set(fixed[low + k], relation, value)
+            overruled += [(low + k, v) for k, v in _steadied(values[low:high], at_end=high == len(states))]
+        for k, value in overruled:
+            if not (value and relation.predicate == "OverOf" and relation.args[0] not in held[k]):
+                changed += _set(fixed[k], relation, value)
     return tuple(frozenset(state) for state in fixed), changed
 
 
