@@ -94,6 +94,13 @@ def _cases(f: dict[str, Path], tmp: Path) -> list[tuple[str, list[str]]]:
     for value in ("0", "-1", "nan", "soon"):
         add("bench", "--configs", good, "--time-limit", value, "--out", str(tmp / "tl"))
         add("run", "--config", good, "--time-limit", value, "--out", str(tmp / "o"))
+    for value in ("shuffle=0.1", "drop", "drop=2", "noise=-1", "", "drop=0.1x"):
+        add("bench", "--configs", good, "--perturb", value, "--out", str(tmp / "p"))
+        add("run", "--config", good, "--perturb", value, "--out", str(tmp / "o"))
+    for value in ("0/3", "4/3", "1/0", "3", "a/b", ""):
+        add("bench", "--configs", good, "--shard", value, "--out", str(tmp / "sh"))
+    for value in ("on", "always", ""):
+        add("bench", "--configs", good, "--video", value, "--out", str(tmp / "v"))
     for option in ("--method", "--reasoner", "--category"):
         for value in ("bogus", "", "NESYCR"):
             add("run", "--config", good, option, value, "--out", str(tmp / "o"))
