@@ -86,7 +86,7 @@ def test_a_ground_domain_is_pddl_that_reads_back_and_refuses_names_pddl_would_me
     task = Problem("t", "d", GROUND_REQUIREMENTS, (), frozenset({Atom("GripperOpen", ())}), grasp.effects)
     assert read_domain(write_domain(domain)).schemas == domain.schemas
     assert read_problem(write_problem(task)).init == task.init
-    assert [str(s) for s in fast_downward.plan(domain, task).steps] == ["(grasp)"]
+    assert [str(s) for s in fast_downward.plan(domain, task)] == ["(grasp)"]
     with pytest.raises(SymbolicError, match="several actions are called grasp"):
         operator_domain("d", (grasp, Operator("GRASP", (), grasp.effects)), PICK, DEFAULT_PREDICATES)
 

@@ -43,31 +43,28 @@ class Perturbation:
     ) -> tuple[State, ...]:
         """Every state perturbed with its own draws from one generator keyed by the episode."""
         rng = np.random.default_rng([seed, zlib.crc32(config.encode("utf-8")), episode_id, KINDS.index(self.kind)])
-        return tuple(self._one(state, objects, rng) for state in states)
+        pool = _possible_relations(objects) if self.kind == "noise" else []
+        return tuple(self._one(state, pool, rng) for state in states)
 
-    def _one(self, state: State, objects: Sequence[str], rng: np.random.Generator) -> State:
+    def _one(self, state: State, pool: Sequence[Atom], rng: np.random.Generator) -> State:
         relations = sorted((a for a in state if a.predicate in RELATIONS), key=str)
         share = self.rate * len(relations)
         count = int(share) + int(rng.random() < share - int(share))
         if self.kind == "drop":
             gone = {relations[i] for i in rng.choice(len(relations), size=count, replace=False)} if count else set()
             return frozenset(state - gone)
-        return frozenset(state | _wrong_relations(state, objects, count, rng))
+        return frozenset(state | _wrong_relations(state, pool, count, rng))
 
 
-def _wrong_relations(state: State, objects: Sequence[str], count: int, rng: np.random.Generator) -> set[Atom]:
-    """`count` relations between distinct objects that the state does not hold (fewer if there are not as many)."""
+def _possible_relations(objects: Sequence[str]) -> list[Atom]:
+    """Every relation between two distinct objects (the table never above anything), in a fixed order."""
     names = [o for o in objects if o != "floor"] or list(objects)
-    candidates = sorted(
-        (
-            Atom(p, (a, b))
-            for p in RELATIONS
-            for a in names
-            for b in objects
-            if a != b and Atom(p, (a, b)) not in state
-        ),
-        key=str,
-    )
+    return sorted((Atom(p, (a, b)) for p in RELATIONS for a in names for b in objects if a != b), key=str)
+
+
+def _wrong_relations(state: State, pool: Sequence[Atom], count: int, rng: np.random.Generator) -> set[Atom]:
+    """`count` relations of `pool` that the state does not hold (fewer if there are not as many)."""
+    candidates = [atom for atom in pool if atom not in state]
     if not candidates or count == 0:
         return set()
     picked = rng.choice(len(candidates), size=min(count, len(candidates)), replace=False)

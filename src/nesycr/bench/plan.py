@@ -45,7 +45,7 @@ def plan_jobs(
     """One job per (file, episode, seed), optionally only the given episode ids.
 
     With `pages_dir`, every episode that fails writes its page and files (and, with
-    `video`, its films) into its own folder there: `episode_pages_folder` names it.
+    `video`, its films) into its own folder there: `episode_page_folder` names it.
     """
     wanted = set(episodes) if episodes is not None else None
     jobs: list[EpisodeJob] = []

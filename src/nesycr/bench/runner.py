@@ -159,7 +159,8 @@ def prepare_run(
 ) -> ResultLog:
     """Check or write run.json; `shard` is the part and the digest of the whole run it belongs to."""
     settings_path = run_dir / "run.json"
-    settings = run_settings(jobs, function, *(shard if shard is not None else (None, run_digest(jobs))))
+    part, whole = shard if shard is not None else (None, run_digest(jobs))
+    settings = run_settings(jobs, function, part, whole)
     if settings_path.exists() or settings_path.is_symlink():
         if not resume:
             raise BenchError(f"{run_dir} already holds a run; pass --resume to continue it, or another --out")

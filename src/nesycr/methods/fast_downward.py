@@ -12,8 +12,6 @@ import importlib.util
 import subprocess
 import sys
 import tempfile
-import time
-from dataclasses import dataclass
 from pathlib import Path
 
 from nesycr.errors import ConfigError, PlanningError
@@ -45,13 +43,6 @@ EXIT_MEANING = {
 """Fast Downward's documented exit codes (its `returncodes` module), in words."""
 
 
-@dataclass(frozen=True)
-class PlanResult:
-    steps: tuple[PlanStep, ...]
-    seconds: float
-    """Wall time of the planner process, translation included."""
-
-
 def planner_script() -> Path:
     """The `fast-downward.py` driver inside the installed wheel."""
     spec = importlib.util.find_spec("up_fast_downward")
@@ -66,7 +57,7 @@ def planner_script() -> Path:
     return script
 
 
-def plan(domain: Domain, problem: Problem, *, time_limit_s: float = 60.0) -> PlanResult:
+def plan(domain: Domain, problem: Problem, *, time_limit_s: float = 60.0) -> tuple[PlanStep, ...]:
     """Fast Downward's plan for the problem, or a PlanningError that says why there is none."""
     script = planner_script()
     with tempfile.TemporaryDirectory(prefix="nesycr-fd-") as scratch:
@@ -85,17 +76,15 @@ def plan(domain: Domain, problem: Problem, *, time_limit_s: float = 60.0) -> Pla
             "domain.pddl",
             "problem.pddl",
         ]
-        started = time.perf_counter()
         try:
             done = subprocess.run(
                 command, cwd=folder, capture_output=True, text=True, timeout=time_limit_s + 30, check=False
             )
         except subprocess.TimeoutExpired:
             raise PlanningError(f"Fast Downward did not stop within {time_limit_s + 30:g} s") from None
-        seconds = time.perf_counter() - started
         plan_file = folder / "plan.txt"
         if done.returncode != 0 or not plan_file.is_file():
             meaning = EXIT_MEANING.get(done.returncode, f"exit code {done.returncode}")
             said = [line for line in (done.stdout + done.stderr).splitlines() if line.strip()][-6:]
             raise PlanningError(f"Fast Downward: {meaning} (exit {done.returncode}); it said: " + " | ".join(said))
-        return PlanResult(parse_plan(plan_file.read_text(encoding="utf-8"), source="Fast Downward's plan"), seconds)
+        return parse_plan(plan_file.read_text(encoding="utf-8"), source="Fast Downward's plan")

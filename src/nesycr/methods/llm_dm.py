@@ -83,13 +83,13 @@ class LLMDM(NeSyCR):
             try:
                 found = fast_downward.plan(domain, task, time_limit_s=self.planner_time_s)
             except PlanningError as exc:
-                planner_seconds += time.perf_counter() - started
                 failure = str(exc)
                 previous = actions
                 trace.append(AdaptationStep(refinement + 1, None, None, (), model.goal, None, f"no plan: {failure}"))
                 continue
-            planner_seconds += time.perf_counter() - started
-            procedure = ground_plan(domain, task, found.steps)
+            finally:
+                planner_seconds += time.perf_counter() - started
+            procedure = ground_plan(domain, task, found)
             check = rollout(state, procedure, model.goal, typing)
             return TaskSpecification(
                 instruction=problem.instruction,
