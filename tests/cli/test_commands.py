@@ -101,7 +101,10 @@ def test_bench_needs_exactly_one_source(tmp_path: Path) -> None:
 @pytest.mark.parametrize(
     ("args", "says"),
     [
-        (["bench", "--grid", "--method", "demo2code"], "unknown method 'demo2code'; choose one of: nesycr"),
+        (["bench", "--grid", "--method", "demo2cod"], "unknown method 'demo2cod'; choose one of: nesycr"),
+        (["bench", "--grid", "--method", "all"], "--method all includes the VLM baselines"),
+        (["bench", "--grid", "--method", "nesycr,critic_v"], "critic_v asks a"),
+        (["bench", "--grid", "--method", " , "], "--method names no method"),
         (["bench", "--grid", "--reasoner", "bogus"], "unknown reasoner 'bogus'; choose one of: offline, llm"),
         (["bench", "--grid", "--episode-timeout", "-5"], "--episode-timeout must be a positive number"),
         (["bench", "--grid", "--episode-timeout", "nan"], "--episode-timeout must be a positive number"),
@@ -130,3 +133,24 @@ def test_a_config_file_of_any_name_runs_in_the_cell_its_episodes_or_the_option_g
     assert inferred.name == "my_tasks" and inferred.cell.name == "comb_low"
     (chosen,) = load_configs(mine, cell=parse_cell("comb_high"))
     assert chosen.cell.exploration_budget == 30
+
+
+def test_one_bench_runs_several_methods_on_the_same_scenarios_and_the_report_gives_each_a_row(tmp_path: Path) -> None:
+    config = tmp_path / "default.json"
+    config.write_text(json.dumps([DEFAULT_EPISODE]))
+    run_dir = tmp_path / "bench"
+    args = ["bench", "--method", "nesycr,no_adaptation", "--configs", str(config), "--category", "comb_low",
+            "--seeds", "0", "--workers", "0", "--out", str(run_dir)]
+    result = runner.invoke(app, args)
+    assert result.exit_code == 0, result.output
+    lines = [json.loads(line) for line in (run_dir / "results.jsonl").read_text().splitlines()]
+    assert [line["method"] for line in lines] == ["nesycr", "no_adaptation"]
+    assert "nesycr: SR 100.00" in result.output and "no_adaptation: SR" in result.output
+    assert len(list((run_dir / "demos").rglob("manifest.json"))) == 1, "the demonstration is recorded once"
+
+    report = runner.invoke(app, ["report", str(run_dir), "--out", str(tmp_path / "report")])
+    assert report.exit_code == 0, report.output
+    text = (tmp_path / "report" / "report.md").read_text()
+    assert "| Combination | bench/nesycr |" in text and "| Combination | bench/no_adaptation |" in text
+    split = text.split("| Run | VLM (s) | Symbolic (s) |")[1]
+    assert "| bench/nesycr |" in split and "no_adaptation" not in split, "Table 13 lists the iterative methods"

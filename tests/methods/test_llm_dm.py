@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib.util
+from types import SimpleNamespace
 
 import pytest
 
@@ -91,14 +92,12 @@ def test_a_ground_domain_is_pddl_that_reads_back_and_refuses_names_pddl_would_me
         operator_domain("d", (grasp, Operator("GRASP", (), grasp.effects)), PICK, DEFAULT_PREDICATES)
 
 
-def test_without_fast_downward_or_with_the_vlm_reasoner_llm_dm_is_refused_before_any_episode(
+def test_without_fast_downward_or_with_a_reasoner_that_cannot_model_domains_llm_dm_is_refused(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
-    class VLM(OfflineReasoner):
-        name = "llm"
-
-    with pytest.raises(ConfigError, match="--reasoner offline"):
-        make_method("llm_dm", reasoner=VLM())
+    mute = SimpleNamespace(name="mute", reads_images=False)  # neither proposes domains nor answers questions
+    with pytest.raises(ConfigError, match="needs a reasoner that proposes planning domains; 'mute' does not"):
+        make_method("llm_dm", reasoner=mute)
     monkeypatch.setattr(fast_downward.importlib.util, "find_spec", lambda name: None)
     with pytest.raises(ConfigError, match=r"pip install 'nesycr\[planner\]'"):
         make_method("llm_dm")

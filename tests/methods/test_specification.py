@@ -11,6 +11,7 @@ from nesycr.methods.no_adaptation import NoAdaptation
 from nesycr.methods.problem import Method
 from nesycr.methods.registry import make_method, method_names
 from nesycr.methods.specification import TaskSpecification
+from nesycr.reasoning.offline import OfflineReasoner
 from tests.methods.tabletop_demos import HINGE_FACTS, PICK_FACTS, hinge_demo, pick_place_demo, problem
 
 
@@ -36,8 +37,15 @@ def test_json_that_is_not_a_specification_is_refused() -> None:
 
 def test_registry_builds_every_method_by_name() -> None:
     assert set(method_names()) >= {"nesycr", "no_adaptation"}
+    class Asker(OfflineReasoner):
+        """Answers free-form questions too, as a VLM does (never asked here)."""
+
+        def ask(self, question: object, read: object) -> object:
+            raise AssertionError("not asked")
+
     for name in method_names():
-        method = make_method(name, max_tries=3)
+        options = {"max_tries": 3} if name in ("nesycr", "no_adaptation", "llm_dm") else {"reasoner": Asker()}
+        method = make_method(name, **options)
         assert isinstance(method, Method) and method.name == name
     with pytest.raises(ConfigError, match="unknown method 'nesycr2'"):
         make_method("nesycr2")

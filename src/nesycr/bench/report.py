@@ -81,6 +81,52 @@ def merge_shards(shards: Sequence[RunSummary], label: str | None = None) -> RunS
     return RunSummary(name, results, None, shards[0].settings, tuple(shards))
 
 
+ITERATIVE_METHODS = ("critic_v", "statler", "llm_dm", "nesycr")
+"""The methods Table 13 compares: those that loop over VLM calls (and, for two, the symbolic tool)."""
+
+
+def by_method(run: RunSummary) -> tuple[RunSummary, ...]:
+    """A run that evaluated several methods (`bench --method a,b`), as one summary per method, in run order."""
+    methods = list(dict.fromkeys(r.method for r in run.results))
+    if len(methods) < 2:
+        return (run,)
+    return tuple(
+        RunSummary(
+            f"{run.label}/{m}" if run.label not in methods else m,
+            tuple(r for r in run.results if r.method == m),
+            run.folder,
+            run.settings,
+            run.shards,
+        )
+        for m in methods
+    )
+
+
+def time_split_table(runs: Sequence[RunSummary]) -> list[str]:
+    """Table 13's layout: mean VLM (reasoner) and symbolic seconds per episode, for the iterative methods."""
+    rows = [r for r in runs if {x.method for x in r.results} & set(ITERATIVE_METHODS)]
+    if not rows:
+        return []
+    lines = [
+        "| Run | VLM (s) | Symbolic (s) | Total (s) | of which planner (s) | episodes |",
+        "|---|---|---|---|---|---|",
+    ]
+    for run in rows:
+        seconds = run.mean_seconds()
+        n = max(len(run.results), 1)
+        planner = sum(float(r.adaptation.get("planner_seconds", 0.0)) for r in run.results) / n
+        vlm, symbolic = seconds["reasoner"], seconds["symbolic"]
+        lines.append(
+            f"| {run.label} | {vlm:.2f} | {symbolic:.2f} | {vlm + symbolic:.2f} | {planner:.2f} | {len(run.results)} |"
+        )
+    return [
+        *lines,
+        "",
+        "Seconds per episode, mean; Total is VLM + symbolic, as in Table 13 (simulation and rendering apart). "
+        "The symbolic time includes LLM-DM's Fast Downward.",
+    ]
+
+
 def markdown_table(runs: Sequence[RunSummary]) -> str:
     header = ["Category", "Run"]
     for d in DENSITIES:
@@ -111,6 +157,9 @@ def markdown_table(runs: Sequence[RunSummary]) -> str:
         "reference variant is over all episodes against the goal label."
     )
     lines += ["", *seed_table(runs)]
+    split = time_split_table(runs)
+    if split:
+        lines += ["", *split]
     if any(r.perturbation for run in runs for r in run.results):
         lines += ["", *perturbation_table(runs)]
     return "\n".join(lines) + "\n"

@@ -8,7 +8,7 @@ from contextlib import contextmanager
 from typing import Any
 
 from nesycr.errors import ConfigError
-from nesycr.reasoning.protocol import DomainModeller, Reasoner, StageUsage
+from nesycr.reasoning.protocol import DomainModeller, Question, Questioner, Reasoner, StageUsage
 
 
 class Stopwatch:
@@ -42,6 +42,7 @@ class TimedReasoner:
         self._stopwatch = stopwatch
         self.name = inner.name
         self.reads_images = inner.reads_images
+        self.answers_questions = isinstance(inner, Questioner)
 
     def _timed(self, stage: str, request: Any) -> Any:
         with self._stopwatch.measure("reasoner"):
@@ -69,6 +70,15 @@ class TimedReasoner:
                 "run llm_dm with --reasoner offline"
             )
         return self._timed("propose_domain", request)
+
+    def ask(self, question: Question, read: Any) -> Any:
+        if not isinstance(self._inner, Questioner):
+            raise ConfigError(
+                f"the {self._inner.name!r} reasoner does not answer free-form questions, which the VLM "
+                "baselines ask; run them with --reasoner llm"
+            )
+        with self._stopwatch.measure("reasoner"):
+            return self._inner.ask(question, read)
 
     def usage(self) -> Mapping[str, StageUsage]:
         return self._inner.usage()

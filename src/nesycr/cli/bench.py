@@ -10,7 +10,7 @@ import typer
 from rich.console import Console
 
 from nesycr.bench.defaults import DEFAULT_EPISODE_TIMEOUT
-from nesycr.cli.choices import check_folder, check_method, check_reasoner, check_seconds, check_seed, parse_cell
+from nesycr.cli.choices import check_folder, check_reasoner, check_seconds, check_seed, parse_cell, parse_methods
 from nesycr.errors import NesycrError
 
 
@@ -22,7 +22,10 @@ def _ints(text: str, what: str) -> list[int]:
 
 
 def bench_command(
-    method: Annotated[str, typer.Option(help="Method to evaluate (see `nesycr.methods.registry`).")] = "nesycr",
+    method: Annotated[
+        str,
+        typer.Option(help="Method(s) to evaluate on the same scenarios: a name, a comma-separated list, or all."),
+    ] = "nesycr",
     configs: Annotated[
         Path | None, typer.Option(help="A folder of reference-format config files, or one file.")
     ] = None,
@@ -77,8 +80,8 @@ def bench_command(
     console = Console()
     if grid == (configs is not None):
         raise typer.BadParameter("give exactly one of --configs FOLDER and --grid")
-    check_method(method)
     check_reasoner(reasoner)
+    methods = parse_methods(method, reasoner)
     check_seconds(episode_timeout, "--episode-timeout")
     if time_limit is not None:
         check_seconds(time_limit, "--time-limit")
@@ -99,22 +102,28 @@ def bench_command(
         options["cache_mode"] = "replay"
     try:
         # a missing key, a bad setting or a method that cannot run with this reasoner fails here, before any work
-        make_method(method, reasoner=make_reasoner(reasoner, **options))
+        for name in methods:
+            make_method(name, reasoner=make_reasoner(reasoner, **options))
         if perturb is not None:
             perturb = str(parse_perturbation(perturb))
         files = load_configs(configs, grid_seed=grid_seed, cell=cell)
-        jobs = plan_jobs(
-            files,
-            seeds=seed_list,
-            method=method,
-            reasoner=reasoner,
-            reasoner_options=options,
-            demo_dir=demo_dir or out / "demos",
-            pages_dir=out / "episodes",
-            video=Video(video),
-            perturbation=perturb,
-            episodes=wanted,
-        )
+        per_method = [
+            plan_jobs(
+                files,
+                seeds=seed_list,
+                method=name,
+                reasoner=reasoner,
+                reasoner_options=options,
+                demo_dir=demo_dir or out / "demos",
+                pages_dir=out / "episodes",
+                video=Video(video),
+                perturbation=perturb,
+                episodes=wanted,
+            )
+            for name in methods
+        ]
+        # scenario by scenario, every method in turn: each demonstration is recorded once, then read from the cache
+        jobs = [job for same_scenario in zip(*per_method, strict=True) for job in same_scenario]
         if not jobs:
             ids = sorted({e.episode_id for f in files for e in f.episodes})
             shown = ", ".join(map(str, ids[:10])) + (", ..." if len(ids) > 10 else "")
@@ -135,8 +144,10 @@ def bench_command(
     except NesycrError as exc:
         console.print(f"[red]error:[/] {exc}")
         raise typer.Exit(2) from exc
-    m = compute_metrics(results)
-    console.print(f"SR {m.sr.percent()}  GC {m.gc.percent()}  PD {m.pd.percent()}  ({m.n} episodes)")
+    for name in methods:
+        m = compute_metrics([r for r in results if r.method == name])
+        who = f"{name}: " if len(methods) > 1 else ""
+        console.print(f"{who}SR {m.sr.percent()}  GC {m.gc.percent()}  PD {m.pd.percent()}  ({m.n} episodes)")
 
 
 def register(app: typer.Typer) -> None:

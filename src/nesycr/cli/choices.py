@@ -24,6 +24,25 @@ def check_method(name: str) -> str:
     return name
 
 
+OFFLINE_METHODS = ("nesycr", "no_adaptation", "llm_dm")
+"""The methods that run with the offline reasoner; the others ask a VLM free-form questions."""
+
+
+def parse_methods(text: str, reasoner: str) -> tuple[str, ...]:
+    """`--method`: one name, a comma-separated list, or `all` (every method; the VLM baselines need --reasoner llm)."""
+    if text.strip() == "all":
+        if reasoner != "llm":
+            raise typer.BadParameter(
+                "--method all includes the VLM baselines, which need --reasoner llm; offline, give "
+                f"--method {','.join(OFFLINE_METHODS)}"
+            )
+        return method_names()
+    names = tuple(dict.fromkeys(n.strip() for n in text.split(",") if n.strip()))
+    if not names:
+        raise typer.BadParameter("--method names no method; give one, a comma-separated list, or all")
+    return tuple(check_method(n) for n in names)
+
+
 def check_reasoner(name: str) -> str:
     if name not in REASONERS:
         raise typer.BadParameter(f"unknown reasoner {name!r}; choose one of: {', '.join(REASONERS)}")

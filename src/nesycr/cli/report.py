@@ -23,7 +23,7 @@ def report_command(
     ] = False,
 ) -> None:
     """Write the paper-layout SR/GC/PD table (Markdown, CSV) and plots for the given runs."""
-    from nesycr.bench.report import load_run, merge_shards, write_report
+    from nesycr.bench.report import by_method, load_run, merge_shards, write_report
 
     console = Console()
     labels = list(label or [])
@@ -36,7 +36,7 @@ def report_command(
             summaries = [merge_shards([load_run(p) for p in runs], labels[0] if labels else None)]
         else:
             summaries = [load_run(p, labels[i] if labels else None) for i, p in enumerate(runs)]
-        files = write_report(summaries, out, page=html)
+        files = write_report([one for s in summaries for one in by_method(s)], out, page=html)
     except NesycrError as exc:
         console.print(f"[red]error:[/] {exc}")
         raise typer.Exit(2) from exc

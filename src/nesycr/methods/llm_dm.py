@@ -15,10 +15,12 @@ import time
 from nesycr.errors import ConfigError, PlanningError
 from nesycr.methods import fast_downward
 from nesycr.methods.adaptation import AdaptationStep
+from nesycr.methods.baselines.common import VLMBaseline
+from nesycr.methods.baselines.llm_dm_vlm import specify_with_vlm
 from nesycr.methods.nesycr import NeSyCR
 from nesycr.methods.problem import TransferProblem
 from nesycr.methods.specification import TaskSpecification
-from nesycr.reasoning.protocol import DomainModeller, DomainRequest, Reasoner
+from nesycr.reasoning.protocol import DomainModeller, DomainRequest, Questioner, Reasoner
 from nesycr.symbolic.execution import Typing, rollout
 from nesycr.symbolic.operators import Operator
 from nesycr.symbolic.pddl_model import GROUND_REQUIREMENTS, Problem, operator_domain
@@ -29,7 +31,13 @@ PLANNER_TIME_S = 60.0
 """Fast Downward's time limit per call (translation and search)."""
 
 
+class _Questions(VLMBaseline):
+    name = "llm_dm"
+
+
 class LLMDM(NeSyCR):
+    """With a VLM the paper's stages write the domain and problem; offline, the world model gives the domain."""
+
     name = "llm_dm"
 
     def __init__(
@@ -40,20 +48,21 @@ class LLMDM(NeSyCR):
         planner_time_s: float = PLANNER_TIME_S,
     ) -> None:
         super().__init__(reasoner, predicates, max_tries)
-        if self.reasoner.name == "llm":
-            raise ConfigError(
-                "llm_dm's VLM stages (action recommendation, predicate proposal, action construction, problem "
-                "prediction, domain refinement) are not written yet; run llm_dm with --reasoner offline"
-            )
+        self.planner_time_s = planner_time_s
+        fast_downward.planner_script()  # a missing planner fails here, before any episode
+        self.questions: _Questions | None = None
+        if isinstance(self.reasoner, Questioner) and getattr(self.reasoner, "answers_questions", True):
+            self.questions = _Questions(self.reasoner, predicates)
+            return
         if not isinstance(self.reasoner, DomainModeller):
             raise ConfigError(
                 f"llm_dm needs a reasoner that proposes planning domains; {self.reasoner.name!r} does not"
             )
         self.modeller: DomainModeller = self.reasoner
-        self.planner_time_s = planner_time_s
-        fast_downward.planner_script()  # a missing planner fails here, before any episode
 
     def specify(self, problem: TransferProblem) -> TaskSpecification:
+        if self.questions is not None:
+            return specify_with_vlm(self.questions, problem, self.planner_time_s)
         model = self.world_model(problem)
         state = self.counterfactual_state(problem)
         typing = Typing(objects=frozenset(problem.target_objects))

@@ -13,6 +13,11 @@ METHODS: Mapping[str, str] = {
     "nesycr": "nesycr.methods.nesycr:NeSyCR",
     "no_adaptation": "nesycr.methods.no_adaptation:NoAdaptation",
     "llm_dm": "nesycr.methods.llm_dm:LLMDM",
+    "demo2code": "nesycr.methods.baselines.demo2code:Demo2Code",
+    "gpt4v_robotics": "nesycr.methods.baselines.gpt4v_robotics:GPT4VRobotics",
+    "critic_v": "nesycr.methods.baselines.critic_v:CriticV",
+    "morevqa": "nesycr.methods.baselines.morevqa:MoReVQA",
+    "statler": "nesycr.methods.baselines.statler:Statler",
 }
 """name -> "module:factory"; each factory takes keyword options (reasoner, budget, ...)."""
 

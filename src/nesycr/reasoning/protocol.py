@@ -9,9 +9,9 @@ reaches around the request for more.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Protocol, runtime_checkable
+from typing import Protocol, TypeVar, runtime_checkable
 
 from nesycr.embodiment import Embodiment
 from nesycr.symbolic.atoms import Atom, Literal, State
@@ -150,6 +150,34 @@ class DomainRequest:
     previous: tuple[Operator, ...] = ()
     failure: str = ""
     images: tuple[Image, ...] = ()
+
+
+@dataclass(frozen=True)
+class Question:
+    """One free-form stage of a baseline: the prompt file, the values its placeholders name, the views.
+
+    The baselines of the paper (Demo2Code, GPT4V-Robotics, Critic-V, MoReVQA, Statler and
+    LLM-DM's VLM stages) ask for prose, numbered plans, JSON and PDDL rather than the typed
+    values of NeSyCR's stages; the method that asks reads the answer, and the reasoner's
+    re-ask loop sends a reading error back to the model like any other.
+    """
+
+    prompt: str
+    """The prompt file's name, which is also the stage its usage is counted under."""
+    values: tuple[tuple[str, str], ...]
+    images: tuple[Image, ...] = ()
+
+
+T = TypeVar("T")
+
+
+@runtime_checkable
+class Questioner(Protocol):
+    """A reasoner that answers free-form questions (a VLM; the offline reasoner does not)."""
+
+    def ask(self, question: Question, read: Callable[[str], T]) -> T:
+        """The answer, as `read` makes it of the text; `read` raises `AnswerError` to have it re-asked."""
+        ...
 
 
 @dataclass(frozen=True)

@@ -17,6 +17,7 @@ from typing import TypeVar
 
 from nesycr.errors import AnswerError, ParseError, ReasonerError, SymbolicError
 from nesycr.reasoning.llm import stages
+from nesycr.reasoning.llm.answer_text import json_object, looks_like_json
 from nesycr.reasoning.llm.endpoint import Endpoint
 from nesycr.reasoning.llm.parsing import parse_code, parse_goal, parse_patch, parse_state, parse_transition
 from nesycr.reasoning.llm.prompts import COMMON, PromptBook
@@ -27,9 +28,11 @@ from nesycr.reasoning.llm.schemas import (
     GoalAnswer,
     PatchAnswer,
     StateAnswer,
+    TextAnswer,
     TransitionAnswer,
     field_guide,
     strict_schema,
+    validate,
 )
 from nesycr.reasoning.llm.settings import LLMSettings, OutputMode
 from nesycr.reasoning.llm.vocabulary import Vocabulary
@@ -40,6 +43,7 @@ from nesycr.reasoning.protocol import (
     Image,
     ObservationRequest,
     PatchRequest,
+    Question,
     StageUsage,
     TransitionRequest,
 )
@@ -148,6 +152,23 @@ class LLMReasoner:
             lambda text: parse_code(text, self.settings.max_answer_chars),
         )
 
+    def ask(self, question: Question, read: Callable[[str], T]) -> T:
+        """A baseline's free-form stage: its prompt file filled with the question's values."""
+        limit = self.settings.max_answer_chars
+
+        def unwrap(text: str) -> T:
+            if len(text) > limit:
+                raise AnswerError(
+                    f"the answer is {len(text)} characters long, over the limit of {limit}; answer briefly"
+                )
+            if looks_like_json(text):
+                data = json_object(text)
+                if set(data) <= set(TextAnswer.model_fields):
+                    text = validate(TextAnswer, data).answer
+            return read(text)
+
+        return self._run(question.prompt, question.prompt, TextAnswer, dict(question.values), question.images, unwrap)
+
     def usage(self) -> Mapping[str, StageUsage]:
         return MappingProxyType(dict(self._usage))
 
@@ -161,6 +182,13 @@ class LLMReasoner:
         template = self.prompts[prompt]
         if mode is OutputMode.TEXT:
             form = template.render("text answer", {})
+        elif model is TextAnswer:
+            fields = field_guide(model)
+            form = (
+                template.render("text answer", {})
+                + "\n\n"
+                + self.prompts[COMMON].render("json answer", {"fields": fields})
+            )
         else:
             form = self.prompts[COMMON].render("json answer", {"fields": field_guide(model)})
         return template.render("system", {}) + "\n\n" + form

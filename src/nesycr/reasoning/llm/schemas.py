@@ -45,6 +45,10 @@ class CodeAnswer(Answer):
     code: str = Field(description="The whole Python program, without markdown fences.")
 
 
+class TextAnswer(Answer):
+    answer: str = Field(description="The whole answer, written in the form the instructions above give for it.")
+
+
 def strict_schema(model: type[Answer]) -> dict[str, Any]:
     """The schema OpenAI's strict structured output takes: every field required, nothing extra."""
     properties: dict[str, Any] = {}

@@ -177,7 +177,7 @@ def code_values(request: CodeRequest, forms: PromptTemplate) -> dict[str, str]:
         for i, op in enumerate(request.procedure, start=1)
     ]
     procedure = "\n".join(steps) or NONE
-    if request.procedure:
+    if any(op.preconditions or op.effects for op in request.procedure):
         procedure += "\n\nEach action with its preconditions and effects:\n" + _blocks(request.procedure)
     return {
         "api_reference": request.api_reference.strip(),
