@@ -45,3 +45,23 @@ def surrogate_episode(job: EpisodeJob) -> EpisodeResult:
     if job.episode_id == 0:
         return result.model_copy(update={"goal_label": ("red\udcffcube",), "errors": errors})
     return result.model_copy(update={"errors": errors})
+
+
+def slow_episode(job: EpisodeJob) -> EpisodeResult:
+    """A fake episode of 0.6 s wherever it runs (a Ray worker does not see the driver's later environment)."""
+    time.sleep(0.6)
+    return fake_episode(job)
+
+
+def dying_once_episode(job: EpisodeJob) -> EpisodeResult:
+    """Episode 1's worker dies the first time it runs it (a marker in the job's demo_dir says it did)."""
+    if job.episode_id == 1:
+        assert job.demo_dir is not None, "the test names the marker folder as the job's demo_dir"
+        marker = os.path.join(job.demo_dir, f"{job.key.replace('/', '_')}.died")
+        if not os.path.exists(marker):
+            with open(marker, "w") as handle:
+                handle.write("died once\n")
+            os._exit(9)
+    if job.episode_id == 2:
+        os._exit(9)
+    return fake_episode(job)

@@ -103,8 +103,7 @@ def test_a_baseline_episode_runs_end_to_end_and_replays_bit_for_bit(
     assert result is not None and result.method == method
     assert not [e for e in result.errors if e.stage == "specify"], result.errors
     assert result.policy_status == "completed", result.errors
-    if method != "llm_dm":
-        assert result.success, (result.subtasks, result.errors)
+    assert result.success, (result.subtasks, result.errors)
     usage = result.reasoner_usage
     sent = sum(u.calls - u.cached for u in usage.values())
     assert usage["write_code"].calls == 1 and sent == len(fake.bodies), "an identical question is answered once"

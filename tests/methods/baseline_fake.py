@@ -21,9 +21,10 @@ from pytest_httpserver import HTTPServer
 from werkzeug import Request, Response
 
 from nesycr.embodiment import Embodiment
+from nesycr.errors import ReasonerError
 from nesycr.reasoning.offline import OfflineReasoner
 from nesycr.reasoning.protocol import CodeRequest
-from nesycr.symbolic.atoms import Literal, State, condition_literals
+from nesycr.symbolic.atoms import Literal, State
 from nesycr.symbolic.execution import apply_effects
 from nesycr.symbolic.operators import Operator
 from nesycr.symbolic.text import parse_state
@@ -84,18 +85,30 @@ def _state(text: str) -> State:
     return frozenset() if text == "None" else parse_state(text)
 
 
+def _plain(op: Operator) -> list[Literal]:
+    """The operator's literals, without its foralls (the action prompt allows none)."""
+    return [c for c in (*op.preconditions, *op.effects) if isinstance(c, Literal)]
+
+
+def _objects_of(op: Operator) -> list[str]:
+    return sorted({a for lit in _plain(op) for a in lit.atom.args})
+
+
+def kind_predicate(name: str) -> str:
+    """The unary predicate the fake proposes to say which object a parameter is: red_cube -> IsRedCube."""
+    return "Is" + "".join(part.capitalize() for part in re.split(r"[^A-Za-z0-9]+", name) if part)
+
+
 def _lifted(op: Operator) -> str:
-    """The operator as a PDDL action over one parameter per object it names."""
-    objects = sorted(
-        {a for c in (*op.preconditions, *op.effects) for lit in condition_literals(c) for a in lit.atom.args}
-    )
-    variables = {o: f"?o{i}" for i, o in enumerate(objects, start=1)}
+    """The operator as a PDDL action over one parameter per object it names, each tied to its object by kind."""
+    variables = {o: f"?o{i}" for i, o in enumerate(_objects_of(op), start=1)}
 
     def literal(lit: Literal) -> str:
         atom = "(" + " ".join((lit.atom.predicate, *(variables[a] for a in lit.atom.args))) + ")"
         return atom if lit.positive else f"(not {atom})"
 
-    pre = " ".join(literal(lit) for c in op.preconditions for lit in condition_literals(c))
+    kinds = [f"({kind_predicate(o)} {v})" for o, v in variables.items()]
+    pre = " ".join([*kinds, *(literal(c) for c in op.preconditions if isinstance(c, Literal))])
     eff = " ".join(literal(lit) for lit in op.effects)
     params = "\n".join(f"{i}. {v}" for i, v in enumerate(variables.values(), start=1)) or "None"
     return (
@@ -216,12 +229,15 @@ class BaselineVLM:
             seen = dict.fromkeys(self._names())
             return _numbered([f"{name}: does {name}" for name in seen])
         if stage == "llm_dm_predicates":
-            return "- None"
+            objects = sorted({o for op in self.oracle for o in _objects_of(op)})
+            return "\n".join(f"- ({kind_predicate(o)} ?x): ?x is the object called {o}." for o in objects)
         if stage == "llm_dm_action":
             return _lifted(self._by_name(_line(user, "Action:").split(":")[0]))
         if stage == "llm_dm_problem":
-            objects = " ".join(o.strip() for o in _line(user, "Objects in the scene:").split(","))
-            init = " ".join(str(a) for a in sorted(_state(_block(user, "State of the scene:"))))
+            names = [o.strip() for o in _line(user, "Objects in the scene:").split(",")]
+            objects = " ".join(names)
+            kinds = [f"({kind_predicate(o)} {o})" for o in names if kind_predicate(o) in user]
+            init = " ".join([*(str(a) for a in sorted(_state(_block(user, "State of the scene:")))), *kinds])
             goal = " ".join(str(g) for g in self.goal)
             return (
                 f"Objects:\n```\n(:objects {objects})\n```\n\nInitial state:\n```\n(:init {init})\n```\n\n"
@@ -241,7 +257,10 @@ class BaselineVLM:
                 api_reference=labelled_block(user, "Available functions:"),
             )
             return f"```python\n{OfflineReasoner().write_code(request)}\n```\n"
-        return competent_answer(body)
+        try:
+            return competent_answer(body)
+        except ReasonerError as exc:  # a model writes a program even for a plan it cannot carry out
+            return f"```python\n# cannot carry this plan out: {exc}\npass\n```\n"
 
     @staticmethod
     def oracle_embodiment(user: str) -> Embodiment:

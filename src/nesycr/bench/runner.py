@@ -42,6 +42,7 @@ from nesycr.bench.shards import Shard, run_digest, run_settings
 from nesycr.errors import BenchError
 
 EpisodeFunction = Callable[[EpisodeJob], EpisodeResult]
+EXECUTORS = ("pool", "ray")
 DEFAULT_EPISODE_FUNCTION = "nesycr.bench.episode:run_episode"
 
 
@@ -199,8 +200,13 @@ def run_bench(
     on_result: Callable[[EpisodeResult], None] | None = None,
     time_limit_s: float | None = None,
     shard: Shard | None = None,
+    executor: str = "pool",
+    address: str | None = None,
 ) -> list[EpisodeResult]:
     """Run every job not yet in the run folder; return all results of the run in file order.
+
+    `executor` is "pool" (worker processes on this machine; `workers` 0 runs inline) or
+    "ray" (Ray tasks on the cluster at `address`, or on a local one of `workers` CPUs).
 
     With `time_limit_s`, no episode starts once that many seconds have passed (those running
     finish, each within its own timeout); the run then ends with a `BenchError` that says how
@@ -210,13 +216,25 @@ def run_bench(
     part = (shard, run_digest(jobs)) if shard is not None else None
     if shard is not None:
         jobs = shard.select(jobs)
+    if executor not in EXECUTORS:
+        raise BenchError(f"unknown executor {executor!r}; choose one of: {', '.join(EXECUTORS)}")
     keys = [j.key for j in jobs]
     if len(set(keys)) != len(keys):
         raise BenchError("the job list repeats an episode; each (config, episode, seed, method) runs once")
     stop_at = None if time_limit_s is None else time.monotonic() + time_limit_s
     with run_lock(run_dir):
         results = _run_locked(
-            jobs, run_dir, workers, resume, function, episode_timeout, show_progress, on_result, stop_at, part
+            jobs,
+            run_dir,
+            workers,
+            resume,
+            function,
+            episode_timeout,
+            show_progress,
+            on_result,
+            stop_at,
+            part,
+            (executor, address),
         )
     if stop_at is not None and len(results) < len(jobs):
         raise BenchError(
@@ -237,6 +255,7 @@ def _run_locked(
     on_result: Callable[[EpisodeResult], None] | None,
     stop_at: float | None,
     part: tuple[Shard, str] | None,
+    executor: tuple[str, str | None] = ("pool", None),
 ) -> list[EpisodeResult]:
     log = prepare_run(run_dir, jobs, function, resume, part)
     pending = [j for j in jobs if j.key not in log]
@@ -267,7 +286,14 @@ def _run_locked(
 
     with progress:
         task = progress.add_task("episodes", total=len(jobs), completed=done_before, sr="-")
-        if workers <= 0:
+        if executor[0] == "ray":
+            from nesycr.bench.ray_executor import run_in_ray
+
+            cpus = workers if workers > 0 else None
+            run_in_ray(
+                pending, function, record, episode_timeout, lambda: _past(stop_at), address=executor[1], cpus=cpus
+            )
+        elif workers <= 0:
             for job in pending:
                 if _past(stop_at):
                     break

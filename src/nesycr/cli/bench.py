@@ -62,6 +62,12 @@ def bench_command(
         str | None,
         typer.Option(help="drop=R or noise=R: remove, or add wrong, relations in the demonstration (Table 12)."),
     ] = None,
+    executor: Annotated[
+        str, typer.Option(help="pool (worker processes here) or ray (Ray tasks; pip install 'nesycr[ray]').")
+    ] = "pool",
+    address: Annotated[
+        str | None, typer.Option(help="With --executor ray: the cluster to join (default: start a local one).")
+    ] = None,
     shard: Annotated[
         str | None,
         typer.Option(help="K/N: run only every N-th episode, from the K-th (merge with `nesycr report --merge`)."),
@@ -93,6 +99,10 @@ def bench_command(
     if demo_dir is not None:
         check_folder(demo_dir, "--demo-dir")
     cell = parse_cell(category)
+    if executor not in ("pool", "ray"):
+        raise typer.BadParameter(f"--executor {executor!r}: give pool or ray")
+    if address is not None and executor != "ray":
+        raise typer.BadParameter("--address is the Ray cluster to join: it goes with --executor ray")
     if video not in (Video.OFF, Video.FAILURES):
         raise typer.BadParameter(f"--video {video!r}: give off or failures (`nesycr run` films its one episode)")
     options: dict[str, str] = {k: v for k, v in (("model", model), ("base_url", base_url)) if v is not None}
@@ -131,7 +141,8 @@ def bench_command(
         part = parse_shard(shard) if shard is not None else None
         n_workers = (os.cpu_count() or 1) if workers < 0 else workers
         share = f" (shard {part}: {len(part.select(jobs))} of {len(jobs)})" if part is not None else ""
-        console.print(f"{len(jobs)} episodes{share}, {n_workers} worker(s), results in {out}/results.jsonl")
+        where = f"{n_workers} worker(s)" if executor == "pool" else f"Ray at {address or 'a local cluster'}"
+        console.print(f"{len(jobs)} episodes{share}, {where}, results in {out}/results.jsonl")
         results = run_bench(
             jobs,
             out,
@@ -140,6 +151,8 @@ def bench_command(
             episode_timeout=episode_timeout,
             time_limit_s=time_limit,
             shard=part,
+            executor=executor,
+            address=address,
         )
     except NesycrError as exc:
         console.print(f"[red]error:[/] {exc}")
