@@ -65,3 +65,13 @@ def dying_once_episode(job: EpisodeJob) -> EpisodeResult:
     if job.episode_id == 2:
         os._exit(9)
     return fake_episode(job)
+
+
+def spanned_episode(job: EpisodeJob) -> EpisodeResult:
+    """A 0.5 s episode that writes when it ran into the job's demo_dir, to count episodes in flight."""
+    assert job.demo_dir is not None, "the test names the span folder as the job's demo_dir"
+    started = time.time()
+    time.sleep(0.5)
+    with open(os.path.join(job.demo_dir, f"{job.key.replace('/', '_')}.span"), "w") as handle:
+        handle.write(f"{started} {time.time()} {os.getpid()}\n")
+    return fake_episode(job)

@@ -12,6 +12,7 @@ from pytest_httpserver import HTTPServer
 from nesycr.embodiment import Embodiment
 from nesycr.reasoning.llm.client import ChatClient
 from nesycr.reasoning.llm.endpoint import Endpoint
+from nesycr.reasoning.llm.rate_limit import RateLimit
 from nesycr.reasoning.llm.reasoner import LLMReasoner
 from nesycr.reasoning.llm.settings import LLMSettings
 from nesycr.reasoning.protocol import (
@@ -211,9 +212,16 @@ def settings_for(server: HTTPServer, **changes: Any) -> LLMSettings:
 
 
 def reasoner_for(settings: LLMSettings, sleeps: list[float] | None = None) -> LLMReasoner:
-    """A reasoner whose backoff waits are recorded instead of slept."""
+    """A reasoner whose backoff waits are recorded instead of slept, on a clock the waits move on."""
     record = sleeps if sleeps is not None else []
-    client = ChatClient(settings, environ={}, sleep=record.append)
+    now = [0.0]
+
+    def sleep(seconds: float) -> None:
+        record.append(seconds)
+        now[0] += seconds
+
+    limit = RateLimit(None, max_rpm=settings.max_rpm, max_tpm=settings.max_tpm, clock=lambda: now[0], sleep=sleep)
+    client = ChatClient(settings, environ={}, sleep=sleep, limit=limit)
     return LLMReasoner(settings, endpoint=Endpoint(settings, client))
 
 

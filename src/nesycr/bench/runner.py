@@ -17,6 +17,7 @@ import os
 import signal
 import socket
 import sys
+import threading
 import time
 import traceback
 from collections import deque
@@ -70,9 +71,17 @@ def _on_alarm(signum: int, frame: object) -> None:
 
 @contextmanager
 def time_limit(seconds: float | None) -> Iterator[None]:
-    """Interrupt the calling (main) thread after `seconds` of wall-clock time; None: no limit."""
+    """Interrupt the calling thread after `seconds` of wall-clock time; None: no limit.
+
+    The main thread gets SIGALRM; another thread (`--concurrency`) gets `EpisodeTimeout` raised
+    in it asynchronously, which lands at its next Python instruction (a long C call finishes first).
+    """
     if seconds is None:
         yield
+        return
+    if threading.current_thread() is not threading.main_thread():
+        with _thread_time_limit(seconds):
+            yield
         return
     previous = signal.signal(signal.SIGALRM, _on_alarm)
     signal.setitimer(signal.ITIMER_REAL, seconds)
@@ -81,6 +90,28 @@ def time_limit(seconds: float | None) -> Iterator[None]:
     finally:
         signal.setitimer(signal.ITIMER_REAL, 0)
         signal.signal(signal.SIGALRM, previous)
+
+
+@contextmanager
+def _thread_time_limit(seconds: float) -> Iterator[None]:
+    target = ctypes.c_ulong(threading.get_ident())
+    guard = threading.Lock()
+    finished = False
+
+    def fire() -> None:
+        with guard:  # never after the block is left
+            if not finished:
+                ctypes.pythonapi.PyThreadState_SetAsyncExc(target, ctypes.py_object(EpisodeTimeout))
+
+    timer = threading.Timer(seconds, fire)
+    timer.daemon = True
+    timer.start()
+    try:
+        yield
+    finally:
+        with guard:
+            finished = True
+        timer.cancel()
 
 
 def guarded_call(spec: str, job: EpisodeJob, timeout: float | None = None) -> EpisodeResult:
@@ -202,11 +233,14 @@ def run_bench(
     shard: Shard | None = None,
     executor: str = "pool",
     address: str | None = None,
+    concurrency: int | None = None,
 ) -> list[EpisodeResult]:
     """Run every job not yet in the run folder; return all results of the run in file order.
 
     `executor` is "pool" (worker processes on this machine; `workers` 0 runs inline) or
-    "ray" (Ray tasks on the cluster at `address`, or on a local one of `workers` CPUs).
+    "ray" (Ray tasks on the cluster at `address`, or on a local one of `workers` CPUs). With the
+    pool, `concurrency` above `workers` keeps that many episodes in flight, in threads of the
+    worker processes (`nesycr.bench.threaded_pool`), for runs that mostly wait on a model.
 
     With `time_limit_s`, no episode starts once that many seconds have passed (those running
     finish, each within its own timeout); the run then ends with a `BenchError` that says how
@@ -218,6 +252,11 @@ def run_bench(
         jobs = shard.select(jobs)
     if executor not in EXECUTORS:
         raise BenchError(f"unknown executor {executor!r}; choose one of: {', '.join(EXECUTORS)}")
+    if concurrency is not None and concurrency > max(workers, 1) and (executor != "pool" or workers <= 0):
+        raise BenchError(
+            "--concurrency above the workers runs episodes in threads of pool workers: use --executor pool with "
+            "--workers 1 or more (a Ray cluster runs one episode per CPU; give it more CPUs instead)"
+        )
     keys = [j.key for j in jobs]
     if len(set(keys)) != len(keys):
         raise BenchError("the job list repeats an episode; each (config, episode, seed, method) runs once")
@@ -235,6 +274,7 @@ def run_bench(
             stop_at,
             part,
             (executor, address),
+            concurrency,
         )
     if stop_at is not None and len(results) < len(jobs):
         raise BenchError(
@@ -256,6 +296,7 @@ def _run_locked(
     stop_at: float | None,
     part: tuple[Shard, str] | None,
     executor: tuple[str, str | None] = ("pool", None),
+    concurrency: int | None = None,
 ) -> list[EpisodeResult]:
     log = prepare_run(run_dir, jobs, function, resume, part)
     pending = [j for j in jobs if j.key not in log]
@@ -293,6 +334,10 @@ def _run_locked(
             run_in_ray(
                 pending, function, record, episode_timeout, lambda: _past(stop_at), address=executor[1], cpus=cpus
             )
+        elif concurrency is not None and concurrency > workers:
+            from nesycr.bench.threaded_pool import run_threaded
+
+            run_threaded(pending, function, workers, concurrency, record, episode_timeout, lambda: _past(stop_at))
         elif workers <= 0:
             for job in pending:
                 if _past(stop_at):

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import math
 import os
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Annotated
 
@@ -19,6 +22,21 @@ def _ints(text: str, what: str) -> list[int]:
         return [int(x) for x in text.split(",") if x.strip()]
     except ValueError:
         raise typer.BadParameter(f"{what} is a comma-separated list of integers, got {text!r}") from None
+
+
+@contextmanager
+def _environment(values: dict[str, str]) -> Iterator[None]:
+    """These environment variables while the run lasts (its worker processes inherit them), then as before."""
+    saved = {k: os.environ.get(k) for k in values}
+    os.environ.update(values)
+    try:
+        yield
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
 
 
 def bench_command(
@@ -62,6 +80,16 @@ def bench_command(
         str | None,
         typer.Option(help="drop=R or noise=R: remove, or add wrong, relations in the demonstration (Table 12)."),
     ] = None,
+    concurrency: Annotated[
+        int | None,
+        typer.Option(help="Episodes in flight at once (default: one per worker); above the workers, in threads."),
+    ] = None,
+    max_rpm: Annotated[
+        float | None, typer.Option(help="Requests per minute the whole run may send to the model.")
+    ] = None,
+    max_tpm: Annotated[
+        float | None, typer.Option(help="Tokens per minute the whole run may spend (input and output).")
+    ] = None,
     executor: Annotated[
         str, typer.Option(help="pool (worker processes here) or ray (Ray tasks; pip install 'nesycr[ray]').")
     ] = "pool",
@@ -99,6 +127,11 @@ def bench_command(
     if demo_dir is not None:
         check_folder(demo_dir, "--demo-dir")
     cell = parse_cell(category)
+    if concurrency is not None and concurrency < 1:
+        raise typer.BadParameter(f"--concurrency {concurrency}: give 1 or more episodes in flight")
+    for value, name in ((max_rpm, "--max-rpm"), (max_tpm, "--max-tpm")):
+        if value is not None and not (math.isfinite(value) and value > 0):
+            raise typer.BadParameter(f"{name} must be a positive number per minute, got {value}")
     if executor not in ("pool", "ray"):
         raise typer.BadParameter(f"--executor {executor!r}: give pool or ray")
     if address is not None and executor != "ray":
@@ -110,53 +143,61 @@ def bench_command(
         options["cache_dir"] = str(cache_dir)
     if replay:
         options["cache_mode"] = "replay"
-    try:
-        # a missing key, a bad setting or a method that cannot run with this reasoner fails here, before any work
-        for name in methods:
-            make_method(name, reasoner=make_reasoner(reasoner, **options))
-        if perturb is not None:
-            perturb = str(parse_perturbation(perturb))
-        files = load_configs(configs, grid_seed=grid_seed, cell=cell)
-        per_method = [
-            plan_jobs(
-                files,
-                seeds=seed_list,
-                method=name,
-                reasoner=reasoner,
-                reasoner_options=options,
-                demo_dir=demo_dir or out / "demos",
-                pages_dir=out / "episodes",
-                video=Video(video),
-                perturbation=perturb,
-                episodes=wanted,
+    # the run's request budget and a 429's back-off, shared by every episode through one file in the run folder
+    budget = {
+        "NESYCR_LLM_MAX_RPM": max_rpm,
+        "NESYCR_LLM_MAX_TPM": max_tpm,
+        "NESYCR_LLM_RATE_FILE": out / "llm-rate.json",
+    }
+    with _environment({k: str(v) for k, v in budget.items() if v is not None}):
+        try:
+            # a missing key, a bad setting or a method that cannot run with this reasoner fails here, before any work
+            for name in methods:
+                make_method(name, reasoner=make_reasoner(reasoner, **options))
+            if perturb is not None:
+                perturb = str(parse_perturbation(perturb))
+            files = load_configs(configs, grid_seed=grid_seed, cell=cell)
+            per_method = [
+                plan_jobs(
+                    files,
+                    seeds=seed_list,
+                    method=name,
+                    reasoner=reasoner,
+                    reasoner_options=options,
+                    demo_dir=demo_dir or out / "demos",
+                    pages_dir=out / "episodes",
+                    video=Video(video),
+                    perturbation=perturb,
+                    episodes=wanted,
+                )
+                for name in methods
+            ]
+            # scenario by scenario, every method in turn: each demonstration is recorded once, then read from the cache
+            jobs = [job for same_scenario in zip(*per_method, strict=True) for job in same_scenario]
+            if not jobs:
+                ids = sorted({e.episode_id for f in files for e in f.episodes})
+                shown = ", ".join(map(str, ids[:10])) + (", ..." if len(ids) > 10 else "")
+                raise typer.BadParameter(f"--episodes {episodes} selects no episode; the configs' ids are {shown}")
+            part = parse_shard(shard) if shard is not None else None
+            n_workers = (os.cpu_count() or 1) if workers < 0 else workers
+            share = f" (shard {part}: {len(part.select(jobs))} of {len(jobs)})" if part is not None else ""
+            where = f"{n_workers} worker(s)" if executor == "pool" else f"Ray at {address or 'a local cluster'}"
+            console.print(f"{len(jobs)} episodes{share}, {where}, results in {out}/results.jsonl")
+            results = run_bench(
+                jobs,
+                out,
+                workers=n_workers,
+                resume=resume,
+                episode_timeout=episode_timeout,
+                time_limit_s=time_limit,
+                shard=part,
+                executor=executor,
+                address=address,
+                concurrency=concurrency,
             )
-            for name in methods
-        ]
-        # scenario by scenario, every method in turn: each demonstration is recorded once, then read from the cache
-        jobs = [job for same_scenario in zip(*per_method, strict=True) for job in same_scenario]
-        if not jobs:
-            ids = sorted({e.episode_id for f in files for e in f.episodes})
-            shown = ", ".join(map(str, ids[:10])) + (", ..." if len(ids) > 10 else "")
-            raise typer.BadParameter(f"--episodes {episodes} selects no episode; the configs' ids are {shown}")
-        part = parse_shard(shard) if shard is not None else None
-        n_workers = (os.cpu_count() or 1) if workers < 0 else workers
-        share = f" (shard {part}: {len(part.select(jobs))} of {len(jobs)})" if part is not None else ""
-        where = f"{n_workers} worker(s)" if executor == "pool" else f"Ray at {address or 'a local cluster'}"
-        console.print(f"{len(jobs)} episodes{share}, {where}, results in {out}/results.jsonl")
-        results = run_bench(
-            jobs,
-            out,
-            workers=n_workers,
-            resume=resume,
-            episode_timeout=episode_timeout,
-            time_limit_s=time_limit,
-            shard=part,
-            executor=executor,
-            address=address,
-        )
-    except NesycrError as exc:
-        console.print(f"[red]error:[/] {exc}")
-        raise typer.Exit(2) from exc
+        except NesycrError as exc:
+            console.print(f"[red]error:[/] {exc}")
+            raise typer.Exit(2) from exc
     for name in methods:
         m = compute_metrics([r for r in results if r.method == name])
         who = f"{name}: " if len(methods) > 1 else ""

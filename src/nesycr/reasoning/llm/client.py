@@ -22,6 +22,7 @@ from datetime import UTC, datetime
 from typing import Any
 
 from nesycr.errors import ConfigError, EndpointError, writable
+from nesycr.reasoning.llm.rate_limit import RateLimit, shared_limit
 from nesycr.reasoning.llm.request import ChatReply, ChatRequest, Rejection
 from nesycr.reasoning.llm.settings import LLMSettings, OutputMode
 
@@ -42,6 +43,8 @@ class _Fault:
 
     description: str
     retry_after: float | None = None
+    slows_everyone: bool = False
+    """A 429: the server is over its limit for the whole run, so the back-off is shared."""
 
 
 class ChatClient:
@@ -54,12 +57,16 @@ class ChatClient:
         environ: Mapping[str, str] | None = None,
         sleep: Callable[[float], None] = time.sleep,
         clock: Callable[[], float] = time.monotonic,
+        limit: RateLimit | None = None,
     ) -> None:
         self.settings = settings
         self._environ = os.environ if environ is None else environ
         self._sleep = sleep
         self._clock = clock
         self._sdk: Any = None
+        if limit is None:
+            limit = shared_limit(settings.base_url or "openai", settings.rate_file, settings.max_rpm, settings.max_tpm)
+        self._limit = limit
 
     def check_credentials(self) -> None:
         """Fail now, not at the first call, when there is no key for a server that needs one."""
@@ -85,9 +92,11 @@ class ChatClient:
         start = self._clock()
         faults: list[str] = []
         for attempt in range(self.settings.max_retries + 1):
+            self._limit.wait_turn(self._sleep)
             outcome = self._attempt(self._client(), request)
             if not isinstance(outcome, _Fault):
                 if isinstance(outcome, ChatReply):
+                    self._limit.spent(outcome.input_tokens + outcome.output_tokens)
                     return ChatReply(
                         text=outcome.text,
                         input_tokens=outcome.input_tokens,
@@ -99,7 +108,11 @@ class ChatClient:
                 return outcome
             faults.append(outcome.description)
             if attempt < self.settings.max_retries:
-                self._sleep(self._delay(attempt, outcome.retry_after))
+                delay = self._delay(attempt, outcome.retry_after)
+                if outcome.slows_everyone:
+                    self._limit.hold(delay)  # every caller of the run waits it out, this one at its next turn
+                else:
+                    self._sleep(delay)
         where = self.settings.base_url or "the OpenAI API"
         raise EndpointError(
             f"stage {request.stage!r}: {where} failed {len(faults)} time(s) for model {request.model!r}; "
@@ -163,7 +176,7 @@ class ChatClient:
         status = int(exc.status_code)
         detail = _detail(exc)
         if status in (408, 409, 429) or status >= 500:
-            return _Fault(f"HTTP {status}: {detail}", _retry_after(exc.response.headers))
+            return _Fault(f"HTTP {status}: {detail}", _retry_after(exc.response.headers), status == 429)
         if status in (400, 422):
             lowered = detail.lower()
             for name in request.params:

@@ -53,6 +53,9 @@ ENVIRONMENT: Mapping[str, str] = {
     "cache_dir": "NESYCR_LLM_CACHE_DIR",
     "cache_mode": "NESYCR_LLM_CACHE_MODE",
     "reference_states": "NESYCR_LLM_REFERENCE_STATES",
+    "max_rpm": "NESYCR_LLM_MAX_RPM",
+    "max_tpm": "NESYCR_LLM_MAX_TPM",
+    "rate_file": "NESYCR_LLM_RATE_FILE",
 }
 """Environment variable for each setting; `OPENAI_BASE_URL` is read too when no base URL is set."""
 
@@ -94,6 +97,12 @@ class LLMSettings(BaseModel):
     """When labelling one step, also show what every step of the demonstration changed (one line
     each); off gives the paper's inputs only (the two states, their difference, the views)."""
     max_answer_chars: int = Field(200_000, gt=0)
+    max_rpm: float | None = Field(None, gt=0)
+    """Requests per minute the whole run may send (every thread and process sharing `rate_file`)."""
+    max_tpm: float | None = Field(None, gt=0)
+    """Tokens (input and output) per minute the whole run may spend."""
+    rate_file: Path | None = None
+    """The state file the run's callers share the budget and a 429's back-off through; None: this process."""
     cache_dir: Path | None = None
     cache_mode: CacheMode | None = None
     """None means `read-write` when a cache folder is given, else `off`."""
