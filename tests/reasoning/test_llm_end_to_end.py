@@ -17,6 +17,7 @@ from typing import Any
 import pytest
 from typer.testing import CliRunner
 
+from nesycr.bench.defaults import DEFAULT_EPISODE
 from nesycr.bench.episode import execute_episode
 from nesycr.bench.jobs import EpisodeJob
 from nesycr.cli.main import app
@@ -136,3 +137,30 @@ def test_nesycr_run_replay_on_an_empty_cache_fails_fast_and_clearly(tmp_path: Pa
     output = " ".join(result.output.split())
     assert "replay: no recorded answer for stage 'label_transition'" in output
     assert "Record it again with cache mode 'read-write'" in output
+
+
+def test_table_11_several_models_in_one_command_a_run_and_a_cache_each_and_a_report_row_each(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setenv("NESYCR_LLM_REFERENCE_STATES", "show")
+    config = tmp_path / "default.json"
+    config.write_text(json.dumps([DEFAULT_EPISODE]))
+    out, cache = tmp_path / "table11", tmp_path / "cache"
+    runner = CliRunner()
+    with running_server() as server:
+        fake = FakeVLM().install(server)
+        args = ["bench", "--configs", str(config), "--category", "comb_low", "--seeds", "0", "--workers", "0",
+                "--reasoner", "llm", "--model", "fake-a,fake/b", "--base-url", server.url_for("/v1"),
+                "--cache-dir", str(cache), "--out", str(out)]
+        result = runner.invoke(app, args)
+    assert result.exit_code == 0, result.output
+    assert {b["model"] for b in fake.bodies} == {"fake-a", "fake/b"}
+    for folder in ("fake-a", "fake_b"):
+        (line,) = [json.loads(x) for x in (out / folder / "results.jsonl").read_text().splitlines()]
+        assert line["reasoner"] == "llm" and line["subtasks"]
+        assert cache_files(cache / folder), f"{folder} keeps its own cache"
+    assert len(list((out / "demos").rglob("manifest.json"))) == 1, "one demonstration serves both models"
+    report = runner.invoke(app, ["report", str(out / "fake-a"), str(out / "fake_b"), "--out", str(tmp_path / "r")])
+    assert report.exit_code == 0, report.output
+    text = (tmp_path / "r" / "report.md").read_text()
+    assert "| Combination | fake-a |" in text and "| Combination | fake_b |" in text

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -22,6 +23,11 @@ def _ints(text: str, what: str) -> list[int]:
         return [int(x) for x in text.split(",") if x.strip()]
     except ValueError:
         raise typer.BadParameter(f"{what} is a comma-separated list of integers, got {text!r}") from None
+
+
+def _folder_name(model: str) -> str:
+    """A model's run folder: its name with anything but letters, digits, '.', '_' and '-' made '_'."""
+    return re.sub(r"[^A-Za-z0-9._-]+", "_", model)
 
 
 @contextmanager
@@ -66,7 +72,10 @@ def bench_command(
         typer.Option(help="Seconds for the whole run: no episode starts after them; --resume continues."),
     ] = None,
     reasoner: Annotated[str, typer.Option(help="offline or llm.")] = "offline",
-    model: Annotated[str | None, typer.Option(help="Model name for --reasoner llm.")] = None,
+    model: Annotated[
+        str | None,
+        typer.Option(help="Model for --reasoner llm; several, comma-separated, run one after another (Table 11)."),
+    ] = None,
     base_url: Annotated[str | None, typer.Option(help="OpenAI-compatible endpoint for --reasoner llm.")] = None,
     cache_dir: Annotated[Path | None, typer.Option(help="LLM response cache folder.")] = None,
     replay: Annotated[bool, typer.Option(help="Answer LLM calls from the cache only; fail on a miss.")] = False,
@@ -102,6 +111,7 @@ def bench_command(
     ] = None,
 ) -> None:
     """Evaluate a method on reference configs or our grid; SR/GC/PD with `nesycr report`."""
+    arguments = dict(locals())
     from nesycr.bench.jobs import Video
     from nesycr.bench.metrics import compute_metrics
     from nesycr.bench.perturbation import parse_perturbation
@@ -138,6 +148,28 @@ def bench_command(
         raise typer.BadParameter("--address is the Ray cluster to join: it goes with --executor ray")
     if video not in (Video.OFF, Video.FAILURES):
         raise typer.BadParameter(f"--video {video!r}: give off or failures (`nesycr run` films its one episode)")
+    models = [m.strip() for m in model.split(",") if m.strip()] if model else []
+    if len(models) > 1:
+        if reasoner != "llm":
+            raise typer.BadParameter("several --model names compare models (Table 11): they need --reasoner llm")
+        if len(set(models)) != len(models):
+            raise typer.BadParameter(f"--model {model!r} names a model twice")
+        # Table 11: a run folder per model over the same scenarios and demonstrations, each model its own cache
+        console.print(f"{len(models)} models, a run folder each in {out}: {', '.join(models)}")
+        for name in models:
+            folder = _folder_name(name)
+            console.rule(name)
+            bench_command(
+                **{
+                    **arguments,
+                    "model": name,
+                    "out": out / folder,
+                    "cache_dir": cache_dir / folder if cache_dir is not None else None,
+                    "demo_dir": demo_dir or out / "demos",
+                }
+            )
+        console.print(f"compare them: nesycr report {' '.join(str(out / _folder_name(m)) for m in models)}")
+        return
     options: dict[str, str] = {k: v for k, v in (("model", model), ("base_url", base_url)) if v is not None}
     if cache_dir is not None:
         options["cache_dir"] = str(cache_dir)

@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 from nesycr.methods.adaptation import AdaptationResult, adapt
-from nesycr.methods.problem import TransferProblem
+from nesycr.methods.problem import TransferProblem, target_state
 from nesycr.methods.specification import TaskSpecification
 from nesycr.methods.world_model import SymbolicWorldModel, build_world_model
-from nesycr.reasoning.protocol import ObservationRequest, Reasoner
+from nesycr.reasoning.protocol import Reasoner
 from nesycr.reasoning.registry import make_reasoner
 from nesycr.symbolic.atoms import State
 from nesycr.symbolic.predicates import DEFAULT_PREDICATES, PredicateSet
@@ -41,16 +41,7 @@ class NeSyCR:
 
     def counterfactual_state(self, problem: TransferProblem) -> State:
         """The target's initial state as the reasoner translates it (the offline one keeps the observer's)."""
-        return self.reasoner.translate_observation(
-            ObservationRequest(
-                purpose="counterfactual initial state",
-                instruction=problem.instruction,
-                objects=problem.target_objects,
-                predicates=self.predicates,
-                images=problem.target_images,
-                reference_state=problem.target_state,
-            )
-        )
+        return target_state(problem, self.reasoner, self.predicates)
 
     def adapt(self, problem: TransferProblem, world_model: SymbolicWorldModel) -> AdaptationResult:
         return adapt(

@@ -15,8 +15,9 @@ from typing import Protocol, runtime_checkable
 from nesycr.embodiment import Embodiment
 from nesycr.methods.specification import TaskSpecification
 from nesycr.methods.world_model import Refusal
-from nesycr.reasoning.protocol import Image
+from nesycr.reasoning.protocol import Image, ObservationRequest, Reasoner
 from nesycr.symbolic.atoms import State
+from nesycr.symbolic.predicates import PredicateSet
 
 
 @dataclass(frozen=True)
@@ -36,6 +37,21 @@ class TransferProblem:
     target_images: tuple[Image, ...] = ()
     refusals: tuple[Refusal, ...] = ()
     """Operators the code writer refused on an earlier try at this problem, for the world model to mend."""
+
+
+def target_state(problem: TransferProblem, reasoner: Reasoner, predicates: PredicateSet) -> State:
+    """The target's initial state as the reasoner translates it from the views (the privileged observer's
+    state goes with the request; the offline reasoner, and a VLM told to `use` it, keep it)."""
+    return reasoner.translate_observation(
+        ObservationRequest(
+            purpose="counterfactual initial state",
+            instruction=problem.instruction,
+            objects=problem.target_objects,
+            predicates=predicates,
+            images=problem.target_images,
+            reference_state=problem.target_state,
+        )
+    )
 
 
 @runtime_checkable

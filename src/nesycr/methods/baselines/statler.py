@@ -22,10 +22,9 @@ from nesycr.methods.baselines.common import (
     state_text,
 )
 from nesycr.methods.baselines.reading import dashed_items, goal_reached, numbered_steps
-from nesycr.methods.problem import TransferProblem
+from nesycr.methods.problem import TransferProblem, target_state
 from nesycr.methods.specification import TaskSpecification
 from nesycr.reasoning.llm.vocabulary import Vocabulary
-from nesycr.reasoning.protocol import ObservationRequest
 from nesycr.symbolic.atoms import State
 
 STEPS_PER_ROUND = 10
@@ -57,16 +56,7 @@ class Statler(VLMBaseline):
 
     def specify(self, problem: TransferProblem) -> TaskSpecification:
         domain = describe_domain(self, problem)
-        state = self.reasoner.translate_observation(
-            ObservationRequest(
-                purpose="counterfactual initial state of the target",
-                instruction=problem.instruction,
-                objects=problem.target_objects,
-                predicates=self.predicates,
-                images=problem.target_images,
-                reference_state=problem.target_state,
-            )
-        )
+        state = target_state(problem, self.reasoner, self.predicates)
         vocabulary = Vocabulary.of(self.predicates, problem.target_objects)
         plan: list[str] = []
         trace: list[AdaptationStep] = []

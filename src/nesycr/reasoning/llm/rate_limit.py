@@ -87,22 +87,31 @@ class RateLimit:
                 os.fsync(handle.fileno())
 
     def wait_turn(self, sleep: Callable[[float], None] | None = None) -> float:
-        """Reserve this caller's start time, wait until it, and return the seconds waited.
+        """Wait until this caller may send, reserve its slot, and return the seconds waited.
 
-        `sleep` waits (the caller's, so that a test can record the waits instead).
+        A hold or a spent token budget is looked at again after each wait, since another caller
+        may have met a 429 meanwhile; `sleep` waits (the caller's, so that a test can record it).
         """
-        with self._state() as state:
-            now = self._clock()
-            start = max(now, state.blocked_until)
-            if self.max_tpm:
-                start = max(start, state.tokens_until - 60.0)
-            if self.max_rpm:
-                start = max(start, state.next_start)
-                state.next_start = start + 60.0 / self.max_rpm
-        wait = start - now
-        if wait > 0:
-            (sleep or self._sleep)(wait)
-        return max(wait, 0.0)
+        pause = sleep or self._sleep
+        waited = 0.0
+        while True:
+            with self._state() as state:
+                now = self._clock()
+                ready = state.blocked_until
+                if self.max_tpm:
+                    ready = max(ready, state.tokens_until - 60.0)
+                if ready <= now:
+                    start = now
+                    if self.max_rpm:
+                        start = max(now, state.next_start)
+                        state.next_start = start + 60.0 / self.max_rpm
+                    break
+            pause(ready - now)
+            waited += ready - now
+        if start > now:
+            pause(start - now)
+            waited += start - now
+        return waited
 
     def spent(self, tokens: int) -> None:
         """Charge one answer's tokens (input and output) to the budget."""
