@@ -74,17 +74,7 @@ class ChatClient:
 
     def _client(self) -> Any:
         if self._sdk is None:
-            try:
-                import openai
-            except ImportError:
-                raise ConfigError("the VLM reasoner needs the openai package: pip install 'nesycr[llm]'") from None
-            s = self.settings
-            self._sdk = openai.OpenAI(
-                api_key=s.resolve_api_key(self._environ),
-                base_url=s.base_url,
-                timeout=openai.Timeout(s.timeout_s, connect=s.connect_timeout_s),
-                max_retries=0,
-            )
+            self._sdk = _shared_sdk(self.settings, self.settings.resolve_api_key(self._environ))
         return self._sdk
 
     def send(self, request: ChatRequest) -> ChatReply | Rejection:
@@ -165,8 +155,9 @@ class ChatClient:
         helper.join(self.settings.timeout_s + DEADLINE_GRACE_S)
         if helper.is_alive():
             self._sdk = None
+            _forget_sdk(client)
             with contextlib.suppress(Exception):  # the deadline's verdict stands whatever closing says
-                client.close()
+                client.close()  # other callers reading through it see a dropped connection, and retry
             raise _DeadlinePassed
         if "error" in box:
             raise box["error"]
@@ -199,6 +190,40 @@ class ChatClient:
                 f"{self.settings.base_url!r} (an OpenAI-compatible base URL usually ends in /v1)"
             )
         raise EndpointError(f"stage {request.stage!r}: unexpected HTTP {status} from the server: {detail}")
+
+
+_SDK_CLIENTS: dict[tuple[str, str | None, float, float], Any] = {}
+_SDK_LOCK = threading.Lock()
+
+
+def _shared_sdk(settings: LLMSettings, api_key: str) -> Any:
+    """One SDK client per endpoint and key in the process, shared by every caller's thread.
+
+    Building one costs about 0.1 s of CPU, which a run of hundreds of episodes in flight
+    (`--concurrency`) would pay per episode; the client and its connection pool are thread-safe.
+    """
+    try:
+        import openai
+    except ImportError:
+        raise ConfigError("the VLM reasoner needs the openai package: pip install 'nesycr[llm]'") from None
+    key = (api_key, settings.base_url, settings.timeout_s, settings.connect_timeout_s)
+    with _SDK_LOCK:
+        if key not in _SDK_CLIENTS:
+            _SDK_CLIENTS[key] = openai.OpenAI(
+                api_key=api_key,
+                base_url=settings.base_url,
+                timeout=openai.Timeout(settings.timeout_s, connect=settings.connect_timeout_s),
+                max_retries=0,
+            )
+        return _SDK_CLIENTS[key]
+
+
+def _forget_sdk(client: Any) -> None:
+    """Build a fresh client next time: this one is being closed to end a read past its deadline."""
+    with _SDK_LOCK:
+        for key, value in list(_SDK_CLIENTS.items()):
+            if value is client:
+                del _SDK_CLIENTS[key]
 
 
 def _reply(completion: Any) -> ChatReply | _Fault:
