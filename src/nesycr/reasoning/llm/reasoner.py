@@ -52,6 +52,7 @@ from nesycr.symbolic.operators import Operator
 from nesycr.symbolic.patch import Patch
 
 T = TypeVar("T")
+LITERAL_ANSWERS = (TransitionAnswer, StateAnswer, GoalAnswer)
 ANSWER_PROBLEMS = (AnswerError, ParseError, SymbolicError)
 ECHO_LIMIT = 8000
 """How much of a refused answer is repeated back to the model on a re-ask."""
@@ -181,16 +182,13 @@ class LLMReasoner:
     def _system(self, prompt: str, model: type[Answer], mode: OutputMode) -> str:
         template = self.prompts[prompt]
         if mode is OutputMode.TEXT:
-            form = template.render("text answer", {})
-        elif model is TextAnswer:
-            fields = field_guide(model)
-            form = (
-                template.render("text answer", {})
-                + "\n\n"
-                + self.prompts[COMMON].render("json answer", {"fields": fields})
-            )
-        else:
-            form = self.prompts[COMMON].render("json answer", {"fields": field_guide(model)})
+            return template.render("system", {}) + "\n\n" + template.render("text answer", {})
+        forms = self.prompts[COMMON]
+        # only answers made of literals are told how to write one
+        note = forms.render("literal strings", {}) if model in LITERAL_ANSWERS else ""
+        form = forms.render("json answer", {"fields": field_guide(model), "literal_note": note}).strip()
+        if model is TextAnswer:
+            form = template.render("text answer", {}) + "\n\n" + form
         return template.render("system", {}) + "\n\n" + form
 
     def _run(

@@ -1,0 +1,73 @@
+"""What a careful model asked about the prompts (issue #14, item 1), each point checked in the rendered text."""
+
+from __future__ import annotations
+
+import pytest
+
+from nesycr.reasoning.llm.prompts import COMMON
+from nesycr.reasoning.llm.reasoner import LLMReasoner
+from nesycr.reasoning.llm.schemas import Answer, CodeAnswer, GoalAnswer, PatchAnswer, StateAnswer, TransitionAnswer
+from nesycr.reasoning.llm.settings import LLMSettings, OutputMode
+from nesycr.reasoning.llm.stages import code_values, patch_values
+from tests.reasoning.llm_testkit import code_request, patch_request
+
+
+@pytest.fixture(scope="module")
+def reasoner() -> LLMReasoner:
+    return LLMReasoner(LLMSettings(model="careful", base_url="http://127.0.0.1:9/v1"))
+
+
+def system(reasoner: LLMReasoner, prompt: str, model: type[Answer], mode: OutputMode = OutputMode.TEXT) -> str:
+    return " ".join(reasoner._system(prompt, model, mode).split())
+
+
+def test_the_forall_type_thing_is_defined_where_it_is_used(reasoner: LLMReasoner) -> None:
+    text = system(reasoner, "label_transition", TransitionAnswer)
+    assert "(forall (?x - thing)" in text and "`thing` is the type of every object in the scene" in text
+
+
+def test_a_deleted_atom_is_not_made_a_precondition_by_the_effect_rule(reasoner: LLMReasoner) -> None:
+    text = system(reasoner, "label_transition", TransitionAnswer)
+    assert "should be true before it" not in text
+    assert "That alone does not make the atom a precondition" in text
+
+
+def test_the_patch_prompt_allows_the_tool_s_counterparts_and_several_cases_at_once(reasoner: LLMReasoner) -> None:
+    text = system(reasoner, "propose_patch", PatchAnswer)
+    assert "are the kind of actions the plan or the demonstration already contains" not in text
+    assert "their counterparts for the robot's actual tool" in text
+    assert "More than one case can apply at once" in text and "in one patch over consecutive blocks" in text
+    assert "Fix the first failure only. Change as little as possible." not in text
+
+
+def test_the_patch_prompt_says_redundancy_is_read_from_the_state_and_names_may_change(reasoner: LLMReasoner) -> None:
+    text = system(reasoner, "propose_patch", PatchAnswer)
+    assert "compare its effects with the state when it fails" in text
+    assert "may keep its name or take a new one" in text
+
+
+def test_the_patch_prompt_says_how_far_a_search_may_run_and_which_copy_it_replaces(reasoner: LLMReasoner) -> None:
+    text = system(reasoner, "propose_patch", PatchAnswer)
+    assert "a SEARCH may run across them" in text and "the occurrence nearest the failing action" in text
+    values = patch_values(patch_request())
+    assert {"executed", "failing", "remaining"} <= set(values)
+
+
+def test_the_goal_prompt_allows_a_demonstration_that_only_partly_succeeded(reasoner: LLMReasoner) -> None:
+    assert "may have succeeded only in part" in system(reasoner, "propose_goal", GoalAnswer)
+
+
+def test_the_code_prompt_lets_one_action_take_several_calls(reasoner: LLMReasoner) -> None:
+    text = system(reasoner, "write_code", CodeAnswer)
+    assert "Add no step the procedure" not in text
+    assert "One procedure action may take several function calls" in text
+    assert code_values(code_request(), reasoner.prompts[COMMON])["procedure"].startswith("1. ApproachRedCube")
+
+
+@pytest.mark.parametrize("mode", [OutputMode.JSON_SCHEMA, OutputMode.JSON_OBJECT])
+def test_only_answers_made_of_literals_are_told_how_to_write_a_literal(reasoner: LLMReasoner, mode: OutputMode) -> None:
+    note = "Every literal is one string"
+    assert note not in system(reasoner, "write_code", CodeAnswer, mode), "the code prompt ends with the code's form"
+    assert note not in system(reasoner, "propose_patch", PatchAnswer, mode)
+    for prompt, model in (("label_transition", TransitionAnswer), ("translate_target", StateAnswer)):
+        assert note in system(reasoner, prompt, model, mode)
