@@ -8,6 +8,7 @@ planner's seconds per episode where a method records them (LLM-DM's Fast Downwar
 Usage (from the repository root):
 
     .venv/bin/python benchmarks/plan_comparison.py runs/nesycr runs/llm_dm runs/no_adaptation
+    .venv/bin/python benchmarks/plan_comparison.py runs/nesycr-seed0,runs/nesycr-seed1 runs/llm_dm
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ import statistics
 from pathlib import Path
 
 from nesycr.bench.metrics import compute_metrics, scenario_of
-from nesycr.bench.report import load_run
+from nesycr.bench.report import RunSummary, load_run
 from nesycr.bench.results import EpisodeResult
 from nesycr.vocabulary import AXIS_CATEGORY, DENSITIES
 
@@ -33,11 +34,23 @@ def _plan_lengths(results: list[EpisodeResult]) -> dict[Key, int]:
     return {_key(r): int(r.adaptation["operators"]) for r in results if r.adaptation.get("converged")}
 
 
+def _joined(spec: str) -> RunSummary:
+    """One method's results from one folder, or from several (`a,b`: say seed 0 here, seed 1 there)."""
+    parts = [load_run(Path(p)) for p in spec.split(",")]
+    results = tuple(r for part in parts for r in part.results)
+    keys = [(r.config, r.episode_id, r.seed, r.method) for r in results]
+    if len(set(keys)) != len(keys):
+        raise SystemExit(f"{spec}: the folders hold the same episode twice")
+    return RunSummary("+".join(p.label for p in parts), results)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("runs", type=Path, nargs="+", help="run folders; the first is the reference method")
+    parser.add_argument(
+        "runs", nargs="+", help="run folders, the first the reference method; a,b joins folders of one method"
+    )
     args = parser.parse_args()
-    runs = [load_run(p) for p in args.runs]
+    runs = [_joined(spec) for spec in args.runs]
     names = [f"{r.label} ({r.results[0].method})" for r in runs]
     categories = sorted({AXIS_CATEGORY[r.axis] for r in runs[0].results})
     print("| cell | " + " | ".join(names) + " |")
