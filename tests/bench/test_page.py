@@ -146,3 +146,21 @@ def test_the_vlm_calls_are_shown_with_their_prompts_and_answers_and_kept_beside_
     lines = [json.loads(line) for line in files["calls"].read_text().splitlines()]
     assert [line["attempt"] for line in lines] == [0, 1] and lines[0]["prompt"] == "[user]\nlabel <this>"
     check_episode_links(tmp_path)
+
+
+def test_a_baseline_s_plan_in_words_is_shown_as_its_steps_and_survives_the_json_form(tmp_path: Path) -> None:
+    from nesycr.methods.baselines.common import step_operators
+
+    steps = ("Move the blue cube off the red cube.", "Grasp the red cube.")
+    run = EpisodeRun(JOB)
+    run.specification = TaskSpecification(
+        "put the cubes away", ("floor", "red_cube"), Embodiment.GRIPPER, step_operators(steps), method="critic_v"
+    )
+    run.result = JOB.result(errors=(), timings={"total": 1.0})
+    files = write_artifacts(run, tmp_path)
+    check_episode_links(tmp_path)
+    text = files["page"].read_text()
+    assert "Task specification (critic_v)" in text and all(step in text for step in steps)
+    assert "Adapted procedure" not in text, "no world model, so no diff against one"
+    again = TaskSpecification.from_json(files["specification"].read_text())
+    assert [op.description for op in again.procedure] == list(steps)

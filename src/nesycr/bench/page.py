@@ -95,11 +95,16 @@ def _e(text: object) -> str:
 
 
 def _operators(ops: Sequence[Operator]) -> str:
+    """The procedure as a table; a baseline's plan in words shows each step's text, which is all it has."""
+    worded = any(op.description for op in ops)
     rows = "".join(
-        f"<tr><td>{i}</td><td>{_e(op.name)}</td><td>{_e(', '.join(map(str, op.effects)))}</td></tr>"
+        f"<tr><td>{i}</td><td>{_e(op.name)}</td>"
+        + (f"<td>{_e(op.description)}</td>" if worded else "")
+        + f"<td>{_e(', '.join(map(str, op.effects)))}</td></tr>"
         for i, op in enumerate(ops, start=1)
     )
-    return f"<table><tr><th>#</th><th>operator</th><th>effects</th></tr>{rows}</table>"
+    head = "<th>#</th><th>operator</th>" + ("<th>step</th>" if worded else "") + "<th>effects</th>"
+    return f"<table><tr>{head}</tr>{rows}</table>"
 
 
 def _program(source: str, raised: int) -> str:
@@ -208,7 +213,14 @@ def episode_page(run: EpisodeRun, files: dict[str, Path]) -> str:
         parts.append(f"<h2>Views</h2><div class='views'>{images}</div>")
     parts.append(_keyframes(run, files))
     spec = run.specification
-    if spec is not None:
+    if spec is not None and not spec.demonstrated:  # a baseline without a world model: its plan as it wrote it
+        parts.append(
+            f"<h2>Task specification ({_e(spec.method or 'method')})</h2><p>budget {spec.budget_used}/{spec.budget}; "
+            f"{'converged' if spec.converged else 'did not converge'}</p>"
+        )
+        parts.append(_operators(spec.procedure))
+        parts.extend(f"<p class='why'>{_e(step.verdict)}</p>" for step in spec.trace)
+    elif spec is not None:
         parts.append("<h2>Demonstrated operators (the world model)</h2>")
         parts.append(_operators(spec.demonstrated))
         for repair in spec.model_repairs:
