@@ -71,3 +71,37 @@ def test_only_answers_made_of_literals_are_told_how_to_write_a_literal(reasoner:
     assert note not in system(reasoner, "propose_patch", PatchAnswer, mode)
     for prompt, model in (("label_transition", TransitionAnswer), ("translate_target", StateAnswer)):
         assert note in system(reasoner, prompt, model, mode)
+
+
+def test_a_step_s_images_are_captioned_with_the_step_not_only_the_recording_s_keyframe() -> None:
+    from nesycr.methods.world_model import build_world_model
+    from nesycr.reasoning.offline import OfflineReasoner
+    from nesycr.reasoning.protocol import Image, TransitionRequest
+    from nesycr.symbolic.operators import Operator
+    from nesycr.symbolic.predicates import DEFAULT_PREDICATES
+    from tests.methods.tabletop_demos import pick_place_demo
+
+    seen: list[TransitionRequest] = []
+
+    class Looking(OfflineReasoner):
+        def label_transition(self, request: TransitionRequest) -> Operator:
+            seen.append(request)
+            return super().label_transition(request)
+
+    demo = pick_place_demo()
+    images = [(Image(f"keyframe {i} top", b"png"),) for i in range(len(demo.states))]
+    build_world_model(demo.states, demo.objects, "do the task", Looking(), DEFAULT_PREDICATES, images=images)
+    captions = [tuple(image.caption for image in request.images) for request in seen]
+    assert captions and all(len(c) == 2 for c in captions)
+    for request, (before, after) in zip(seen, captions, strict=True):
+        assert before.startswith(f"step {request.index}, before the action (keyframe ")
+        assert after.startswith(f"step {request.index}, after the action (keyframe ")
+    text = LLMReasoner(LLMSettings(model="careful", base_url="http://127.0.0.1:9/v1"))._system(
+        "label_transition", TransitionAnswer, OutputMode.TEXT
+    )
+    assert "a keyframe number in a caption need not match the step number" in text
+
+
+def test_the_code_prompt_says_the_demonstration_s_descriptions_may_be_stale(reasoner: LLMReasoner) -> None:
+    text = system(reasoner, "write_code", CodeAnswer)
+    assert "may not fit this scene" in text and "these say what holds here" in text

@@ -156,12 +156,22 @@ class _Labeller:
         self.typing = Typing(objects=frozenset(objects))
         self.trace: list[LabelAttempt] = []
 
+    def _views(self, t: int, keyframes: Sequence[int]) -> tuple[Image, ...]:
+        """Step t's views before and after, each captioned with the step, so the recording's own keyframe
+        numbers (which skip the moments merged for changing nothing) cannot be mistaken for step numbers."""
+        if len(self.images) <= keyframes[t]:
+            return ()
+        return tuple(
+            Image(f"step {t}, {phase} the action ({image.caption} of the recording)", image.png)
+            for phase, frame in (("before", keyframes[t - 1]), ("after", keyframes[t]))
+            for image in self.images[frame]
+        )
+
     def label(
         self, t: int, states: Sequence[State], keyframes: Sequence[int], refused: tuple[Operator, ...] = ()
     ) -> Operator:
         before, after = states[t - 1], states[t]
-        images = self.images
-        views = (*images[keyframes[t - 1]], *images[keyframes[t]]) if len(images) > keyframes[t] else ()
+        views = self._views(t, keyframes)
         feedback = (
             "; ".join(f"the code writer could not realise {op.name}" for op in refused)
             + ": name the robot's own action in this step, leaving out what merely settled or was brushed"
