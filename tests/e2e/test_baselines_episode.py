@@ -9,7 +9,6 @@ count of answers served from the cache.
 
 from __future__ import annotations
 
-import importlib.util
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -20,12 +19,10 @@ from nesycr.bench.episode import EpisodeRun, execute_episode
 from nesycr.bench.jobs import EpisodeJob
 from nesycr.env.config import load_config_file
 from nesycr.methods.specification import TaskSpecification
-from tests.methods.baseline_fake import BaselineVLM
+from tests.methods.baseline_fake import BaselineVLM, vlm_methods
 from tests.reasoning.llm_testkit import cache_files, running_server
 
 CONFIGS = Path(__file__).resolve().parents[2] / ".." / "shared" / "benchmark" / "official-configs"
-VLM_METHODS = ("demo2code", "gpt4v_robotics", "critic_v", "morevqa", "statler", "llm_dm")
-HAS_PLANNER = importlib.util.find_spec("up_fast_downward") is not None
 
 pytestmark = pytest.mark.skipif(not CONFIGS.is_dir(), reason="../shared/benchmark is not beside the repository")
 
@@ -87,14 +84,7 @@ def record_and_replay(config: str, method: str, oracle: Oracle, tmp_path: Path) 
     return recorded, fake
 
 
-def methods() -> list[object]:
-    return [
-        pytest.param(m, marks=pytest.mark.skipif(m == "llm_dm" and not HAS_PLANNER, reason="no Fast Downward"))
-        for m in VLM_METHODS
-    ]
-
-
-@pytest.mark.parametrize("method", methods())
+@pytest.mark.parametrize("method", vlm_methods())
 def test_a_baseline_episode_runs_end_to_end_and_replays_bit_for_bit(
     method: str, obstacle_oracle: Oracle, tmp_path: Path
 ) -> None:
@@ -118,6 +108,6 @@ def test_a_baseline_episode_runs_end_to_end_and_replays_bit_for_bit(
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("method", methods())
+@pytest.mark.parametrize("method", vlm_methods())
 def test_a_second_episode_with_another_end_effector_replays_bit_for_bit(method: str, tmp_path: Path) -> None:
     record_and_replay("vacu_low", method, oracle_for("vacu_low", tmp_path / "demos"), tmp_path)

@@ -11,12 +11,14 @@ the oracle's operators for the steps the prompt names.
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+import pytest
 from pytest_httpserver import HTTPServer
 from werkzeug import Request, Response
 
@@ -55,6 +57,16 @@ OPENINGS = (
     ("You translate PDDL plans", "llm_dm_translate"),
 )
 GARBLED = "I am not sure what to answer here."
+VLM_METHODS = ("demo2code", "gpt4v_robotics", "critic_v", "morevqa", "statler", "llm_dm")
+HAS_PLANNER = importlib.util.find_spec("up_fast_downward") is not None
+
+
+def vlm_methods() -> list[Any]:
+    """The six methods as test parameters, LLM-DM skipped where Fast Downward is not installed."""
+    return [
+        pytest.param(m, marks=pytest.mark.skipif(m == "llm_dm" and not HAS_PLANNER, reason="no Fast Downward"))
+        for m in VLM_METHODS
+    ]
 
 
 def baseline_stage(body: dict[str, Any]) -> str:

@@ -9,7 +9,6 @@ stage is re-asked and, when it never improves, fails the stage with a clear erro
 
 from __future__ import annotations
 
-import importlib.util
 from collections.abc import Iterator
 
 import pytest
@@ -22,11 +21,10 @@ from nesycr.methods.specification import TaskSpecification
 from nesycr.reasoning.llm.reasoner import LLMReasoner
 from nesycr.reasoning.protocol import Image
 from nesycr.reasoning.registry import make_reasoner
-from tests.methods.baseline_fake import BaselineVLM
+from tests.methods.baseline_fake import HAS_PLANNER, VLM_METHODS, BaselineVLM, vlm_methods
 from tests.methods.tabletop_demos import PICK_FACTS, pick_place_demo, problem
 from tests.reasoning.llm_testkit import PNG, reasoner_for, running_server, settings_for
 
-VLM_METHODS = ("demo2code", "gpt4v_robotics", "critic_v", "morevqa", "statler", "llm_dm")
 STAGES = {
     "demo2code": ("demo2code_observation", "demo2code_actions"),
     "gpt4v_robotics": ("describe_domain", "gpt4v_plan"),
@@ -51,7 +49,6 @@ STAGES = {
         "llm_dm_translate",
     ),
 }
-HAS_PLANNER = importlib.util.find_spec("up_fast_downward") is not None
 VIEWS = ("top", "front", "back")
 
 
@@ -85,14 +82,7 @@ def run(method: str, fake: BaselineVLM, server: object) -> tuple[TaskSpecificati
     return spec, reasoner
 
 
-def methods() -> list[object]:
-    return [
-        pytest.param(m, marks=pytest.mark.skipif(m == "llm_dm" and not HAS_PLANNER, reason="no Fast Downward"))
-        for m in VLM_METHODS
-    ]
-
-
-@pytest.mark.parametrize("method", methods())
+@pytest.mark.parametrize("method", vlm_methods())
 def test_each_baseline_ends_with_the_model_s_plan_and_counts_every_stage(
     method: str, oracle: TaskSpecification, server: object
 ) -> None:

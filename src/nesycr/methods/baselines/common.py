@@ -45,6 +45,16 @@ class VLMBaseline:
     def ask(self, prompt: str, read: Callable[[str], T], images: Sequence[Image] = (), **values: str) -> T:
         return self.questioner.ask(Question(prompt, tuple(sorted(values.items())), tuple(images)), read)
 
+    def target_task(self, problem: TransferProblem, domain: str) -> dict[str, str]:
+        """What a planning stage is told of the task and the target: predicates, description, objects, tool."""
+        return {
+            "predicates": self.predicates.glossary(),
+            "domain": domain,
+            "instruction": problem.instruction,
+            "objects": objects_text(problem.target_objects),
+            "embodiment": embodiment_text(problem.embodiment),
+        }
+
     def specification(
         self,
         problem: TransferProblem,

@@ -7,7 +7,7 @@ scratch rather than adapting the demonstrated steps.
 
 from __future__ import annotations
 
-from nesycr.methods.baselines.common import VLMBaseline, describe_domain, embodiment_text, objects_text, tool_state
+from nesycr.methods.baselines.common import VLMBaseline, describe_domain, tool_state
 from nesycr.methods.baselines.reading import numbered_steps
 from nesycr.methods.problem import TransferProblem
 from nesycr.methods.specification import TaskSpecification
@@ -22,11 +22,7 @@ class GPT4VRobotics(VLMBaseline):
             "gpt4v_plan",
             numbered_steps,
             problem.target_images,
-            predicates=self.predicates.glossary(),
-            domain=domain,
-            instruction=problem.instruction,
-            objects=objects_text(problem.target_objects),
-            embodiment=embodiment_text(problem.embodiment),
+            **self.target_task(problem, domain),
             tool_state=tool_state(problem.target_state),
         )
         return self.specification(problem, steps)

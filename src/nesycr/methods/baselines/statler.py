@@ -16,9 +16,7 @@ from nesycr.methods.adaptation import AdaptationStep
 from nesycr.methods.baselines.common import (
     VLMBaseline,
     describe_domain,
-    embodiment_text,
     numbered,
-    objects_text,
     state_text,
 )
 from nesycr.methods.baselines.reading import dashed_items, goal_reached, numbered_steps
@@ -65,11 +63,7 @@ class Statler(VLMBaseline):
                 "statler_plan",
                 lambda text: read_round(text, vocabulary),
                 problem.target_images,
-                predicates=self.predicates.glossary(),
-                domain=domain,
-                instruction=problem.instruction,
-                objects=objects_text(problem.target_objects),
-                embodiment=embodiment_text(problem.embodiment),
+                **self.target_task(problem, domain),
                 previous=numbered(plan),
                 state=state_text(state),
             )
