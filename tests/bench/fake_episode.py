@@ -54,8 +54,9 @@ def slow_episode(job: EpisodeJob) -> EpisodeResult:
 
 
 def dying_once_episode(job: EpisodeJob) -> EpisodeResult:
-    """Episode 1's worker dies the first time it runs it (a marker in the job's demo_dir says it did)."""
-    if job.episode_id == 1:
+    """Episode 1 seed 0 kills its worker the first time it runs (a marker in the job's demo_dir says it did);
+    episode 2 kills its worker every time. Every other episode is innocent, however often its worker dies."""
+    if job.episode_id == 1 and job.seed == 0:
         assert job.demo_dir is not None, "the test names the marker folder as the job's demo_dir"
         marker = os.path.join(job.demo_dir, f"{job.key.replace('/', '_')}.died")
         if not os.path.exists(marker):

@@ -44,8 +44,11 @@ def test_a_dead_worker_s_threads_run_again_once_then_are_recorded(tmp_path: Path
     )
     assert sorted(r.key for r in results) == sorted(j.key for j in jobs), "every episode once, none lost or doubled"
     died = {(r.episode_id, r.seed): r.errors for r in results if r.errors}
-    assert set(died) == {(2, 0), (2, 1)}, died
+    # episode 2 dies every time; episode 1 seed 0 once, unless a neighbour thread's death cut its first run
+    # short before it could die on its own, so that its own death was its second
+    assert {(2, 0), (2, 1)} <= set(died) <= {(2, 0), (2, 1), (1, 0)}, died
     assert all(e[0].kind == "WorkerDied" for e in died.values())
+    assert not any(r.errors for r in results if r.episode_id in (0, 3) or (r.episode_id, r.seed) == (1, 1))
 
 
 def test_a_hung_episode_in_a_thread_is_stopped_at_its_limit(tmp_path: Path) -> None:

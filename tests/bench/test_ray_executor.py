@@ -65,7 +65,7 @@ def test_a_worker_that_dies_mid_episode_costs_one_retry_then_a_recorded_failure(
     assert sorted(r.key for r in results) == sorted(j.key for j in jobs), "every episode once, none lost or doubled"
     by_id = {(r.episode_id, r.seed): r for r in results}
     assert not by_id[(1, 0)].errors and not by_id[(1, 1)].errors, "episode 1 ran again after its worker died"
-    assert len(list(markers.iterdir())) == 2
+    assert len(list(markers.iterdir())) == 1
     for seed in (0, 1):
         (error,) = by_id[(2, seed)].errors
         assert error.stage == "worker" and error.kind == "WorkerDied" and "twice" in error.message
