@@ -184,3 +184,16 @@ def test_an_answer_that_never_reads_fails_the_stage_by_name(
 def test_vlm_only_baselines_refuse_the_offline_reasoner_at_once(method: str) -> None:
     with pytest.raises(ConfigError, match="--reasoner llm"):
         make_method(method, reasoner=make_reasoner("offline"))
+
+
+def test_llm_dm_reads_proposed_predicates_refusing_only_real_repeats() -> None:
+    from nesycr.methods.baselines.llm_dm_vlm import read_predicate_proposals
+    from nesycr.symbolic.predicates import DEFAULT_PREDICATES
+
+    read = read_predicate_proposals("- (IsRedCube ?x): the red cube.\n- (Is ?x): a prefix of it.", DEFAULT_PREDICATES)
+    assert [d for d, _ in read] == ["(IsRedCube ?x)", "(Is ?x)"]
+    with pytest.raises(AnswerError, match="predicate Is already exists"):
+        read_predicate_proposals("- (Is ?x): one.\n- (Is ?y): again.", DEFAULT_PREDICATES)
+    with pytest.raises(AnswerError, match="predicate OnTopOf already exists"):
+        read_predicate_proposals("- (OnTopOf ?a ?b): NeSyCR's own.", DEFAULT_PREDICATES)
+    assert read_predicate_proposals("- None", DEFAULT_PREDICATES) == ()

@@ -78,13 +78,15 @@ def read_predicate_proposals(answer: str, existing: PredicateSet) -> tuple[tuple
     if len(items) == 1 and items[0].strip().lower().rstrip(".") in {"none", "(none)"}:
         return ()
     out: list[tuple[str, str]] = []
+    named: set[str] = set()
     for number, item in enumerate(items, start=1):
         match = DECLARATION.match(item.strip().strip("`"))
         if match is None:
             raise AnswerError(f"predicate {number} ({item[:80]!r}) is not '(Name ?x ?y): meaning'")
         name = match.group("name")
-        if name in existing or any(name == d[1 : 1 + len(name)] for d, _ in out):
+        if name in existing or name in named:
             raise AnswerError(f"predicate {name} already exists; propose only predicates that are missing")
+        named.add(name)
         declaration = f"({name}{match.group('params')})"
         out.append((declaration, item[match.end() :].lstrip(" :-").strip()))
     return tuple(out)
