@@ -20,7 +20,7 @@ from nesycr.methods.baselines.llm_dm_vlm import specify_with_vlm
 from nesycr.methods.nesycr import NeSyCR
 from nesycr.methods.problem import TransferProblem
 from nesycr.methods.specification import TaskSpecification
-from nesycr.reasoning.protocol import DomainModeller, DomainRequest, Questioner, Reasoner
+from nesycr.reasoning.protocol import DomainModeller, DomainRequest, Reasoner, answers_questions
 from nesycr.symbolic.execution import Typing, rollout
 from nesycr.symbolic.operators import Operator
 from nesycr.symbolic.pddl_model import GROUND_REQUIREMENTS, Problem, operator_domain
@@ -51,7 +51,7 @@ class LLMDM(NeSyCR):
         self.planner_time_s = planner_time_s
         fast_downward.planner_script()  # a missing planner fails here, before any episode
         self.questions: _Questions | None = None
-        if isinstance(self.reasoner, Questioner) and getattr(self.reasoner, "answers_questions", True):
+        if answers_questions(self.reasoner):
             self.questions = _Questions(self.reasoner, predicates)
             return
         if not isinstance(self.reasoner, DomainModeller):

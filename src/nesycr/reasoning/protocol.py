@@ -180,6 +180,11 @@ class Questioner(Protocol):
         ...
 
 
+def answers_questions(reasoner: object) -> bool:
+    """Whether `reasoner` answers free-form questions; a wrapper (the bench's timing one) says for its inner one."""
+    return isinstance(reasoner, Questioner) and bool(getattr(reasoner, "answers_questions", True))
+
+
 @dataclass(frozen=True)
 class StageUsage:
     """What one stage cost: calls, tokens, seconds, and re-asks after unparsable answers."""

@@ -12,8 +12,7 @@ from nesycr.methods.adaptation import AdaptationStep
 from nesycr.methods.baselines.reading import single_fenced_line
 from nesycr.methods.problem import TransferProblem
 from nesycr.methods.specification import TaskSpecification
-from nesycr.reasoning.protocol import Image, Question, Questioner, Reasoner
-from nesycr.reasoning.registry import make_reasoner
+from nesycr.reasoning.protocol import Image, Question, Questioner, Reasoner, answers_questions
 from nesycr.symbolic.atoms import State
 from nesycr.symbolic.operators import Operator
 from nesycr.symbolic.predicates import DEFAULT_PREDICATES, PredicateSet
@@ -32,14 +31,16 @@ class VLMBaseline:
     name = "vlm_baseline"
 
     def __init__(self, reasoner: Reasoner | None = None, predicates: PredicateSet = DEFAULT_PREDICATES) -> None:
-        self.reasoner: Reasoner = reasoner if reasoner is not None else make_reasoner("offline")
-        if not isinstance(self.reasoner, Questioner) or not getattr(self.reasoner, "answers_questions", True):
+        if reasoner is None or not answers_questions(reasoner):
+            who = reasoner.name if reasoner is not None else "offline"
             raise ConfigError(
                 f"{self.name} asks a vision-language model free-form questions, which the "
-                f"{self.reasoner.name!r} reasoner cannot answer; run it with --reasoner llm (and --model, "
+                f"{who!r} reasoner cannot answer; run it with --reasoner llm (and --model, "
                 "--base-url or OPENAI_API_KEY), or choose nesycr, no_adaptation or llm_dm to run offline"
             )
-        self.questioner: Questioner = self.reasoner
+        assert isinstance(reasoner, Questioner)
+        self.reasoner: Reasoner = reasoner
+        self.questioner: Questioner = reasoner
         self.predicates = predicates
 
     def ask(self, prompt: str, read: Callable[[str], T], images: Sequence[Image] = (), **values: str) -> T:

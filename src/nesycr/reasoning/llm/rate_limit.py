@@ -21,12 +21,10 @@ import threading
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 
 from nesycr.errors import ConfigError
-
-FIELDS = ("next_start", "tokens_until", "blocked_until")
 
 
 @dataclass
@@ -78,11 +76,11 @@ class RateLimit:
                     data = json.loads(text) if text.strip() else {}
                 except ValueError:
                     data = {}  # a torn write of a killed caller: start the budget afresh
-                state = _State(**{k: float(data.get(k, 0.0)) for k in FIELDS})
+                state = _State(**{f.name: float(data.get(f.name, 0.0)) for f in fields(_State)})
                 yield state
                 handle.seek(0)
                 handle.truncate()
-                handle.write(json.dumps({k: getattr(state, k) for k in FIELDS}))
+                handle.write(json.dumps(asdict(state)))
                 handle.flush()
                 os.fsync(handle.fileno())
 
