@@ -48,8 +48,13 @@ def test_metrics_hand_computed():
     rs = [
         result(["full_success", "full_success"], label=["a", "b"], seq=["a", "b"], demo=["a", "b"]),
         result(["full_success", "fail"], label=["a", "b"], seq=["a"], episode_id=1),
-        result(["partial_success", "full_success"], label=["a", "b", "c"], seq=["b", "a", "c"],
-               demo=["a", "b", "c"], episode_id=2),
+        result(
+            ["partial_success", "full_success"],
+            label=["a", "b", "c"],
+            seq=["b", "a", "c"],
+            demo=["a", "b", "c"],
+            episode_id=2,
+        ),
         result([], n=2, errors=[ErrorRecord(stage="policy", kind="PolicyTimeout", message="x")], episode_id=3),
     ]
     m = compute_metrics(rs)
@@ -90,3 +95,21 @@ def test_the_report_shows_sr_per_seed_and_what_varies():
     text = markdown_table(runs)
     assert "| r | 0 | 100.00 ± n/a | 1 |" in text and "| r | 1 | 0.00 ± n/a | 1 |" in text
     assert "What varies: seed 0 is the reference layout" in text
+
+
+def test_the_report_shows_tokens_per_stage_per_episode_only_for_runs_that_counted_them():
+    from nesycr.bench.report import RunSummary, markdown_table, token_table
+    from nesycr.reasoning.protocol import StageUsage
+
+    first = result(["full_success"]).model_copy(
+        update={"reasoner_usage": {"label": StageUsage(calls=3, input_tokens=3000, output_tokens=90)}}
+    )
+    second = result(["fail"], episode_id=1).model_copy(
+        update={"reasoner_usage": {"patch": StageUsage(calls=1, input_tokens=1000, output_tokens=10)}}
+    )
+    lines = token_table([RunSummary("vlm", (first, second)), RunSummary("offline", (result(["fail"]),))])
+    assert "| vlm | label | 1.5 | 1,500 | 45 |" in lines
+    assert "| vlm | patch | 0.5 | 500 | 5 |" in lines
+    assert "| vlm | all | 2.0 | 2,000 | 50 |" in lines
+    assert not any("offline" in line for line in lines)
+    assert "input tokens" not in markdown_table([RunSummary("offline", (result(["fail"]),))])

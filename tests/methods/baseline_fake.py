@@ -24,6 +24,7 @@ from werkzeug import Request, Response
 
 from nesycr.embodiment import Embodiment
 from nesycr.errors import ReasonerError
+from nesycr.reasoning.llm.standin import section as labelled_block
 from nesycr.reasoning.offline import OfflineReasoner
 from nesycr.reasoning.protocol import CodeRequest
 from nesycr.symbolic.atoms import Literal, State
@@ -31,7 +32,6 @@ from nesycr.symbolic.execution import apply_effects
 from nesycr.symbolic.operators import Operator
 from nesycr.symbolic.text import parse_state
 from tests.reasoning.llm_fake_server import PATH, competent_answer, completion, stage_of, text_of
-from tests.reasoning.llm_fake_server import _block as labelled_block
 
 OPENINGS = (
     ("You describe robot scenes.", "demo2code_observation"),

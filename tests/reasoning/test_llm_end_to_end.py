@@ -149,9 +149,27 @@ def test_table_11_several_models_in_one_command_a_run_and_a_cache_each_and_a_rep
     runner = CliRunner()
     with running_server() as server:
         fake = FakeVLM().install(server)
-        args = ["bench", "--configs", str(config), "--category", "comb_low", "--seeds", "0", "--workers", "0",
-                "--reasoner", "llm", "--model", "fake-a,fake/b", "--base-url", server.url_for("/v1"),
-                "--cache-dir", str(cache), "--out", str(out)]
+        args = [
+            "bench",
+            "--configs",
+            str(config),
+            "--category",
+            "comb_low",
+            "--seeds",
+            "0",
+            "--workers",
+            "0",
+            "--reasoner",
+            "llm",
+            "--model",
+            "fake-a,fake/b",
+            "--base-url",
+            server.url_for("/v1"),
+            "--cache-dir",
+            str(cache),
+            "--out",
+            str(out),
+        ]
         result = runner.invoke(app, args)
     assert result.exit_code == 0, result.output
     assert {b["model"] for b in fake.bodies} == {"fake-a", "fake/b"}
@@ -164,3 +182,20 @@ def test_table_11_several_models_in_one_command_a_run_and_a_cache_each_and_a_rep
     assert report.exit_code == 0, report.output
     text = (tmp_path / "r" / "report.md").read_text()
     assert "| Combination | fake-a |" in text and "| Combination | fake_b |" in text
+
+
+@pytest.mark.slow
+def test_the_standin_model_runs_an_episode_exactly_as_the_offline_reasoner_does() -> None:
+    loaded = load_config_file(CONFIGS / "affo_low.json")
+    offline = execute_episode(EpisodeJob.of(loaded, loaded.episodes[0], seed=0))
+    through_prompts = execute_episode(
+        EpisodeJob.of(loaded, loaded.episodes[0], seed=0, reasoner="llm", reasoner_options={"model": "standin"})
+    )
+    assert offline.result is not None and through_prompts.result is not None
+    assert not through_prompts.result.errors, through_prompts.result.errors
+    assert through_prompts.specification == offline.specification
+    assert through_prompts.program is not None and offline.program is not None
+    assert through_prompts.program.source == offline.program.source
+    assert through_prompts.result.subtasks == offline.result.subtasks
+    usage = through_prompts.result.reasoner_usage
+    assert usage["label_transition"].input_tokens > 0 and usage["write_code"].calls == 1

@@ -162,7 +162,39 @@ def markdown_table(runs: Sequence[RunSummary]) -> str:
         lines += ["", *split]
     if any(r.perturbation for run in runs for r in run.results):
         lines += ["", *perturbation_table(runs)]
+    tokens = token_table(runs)
+    if tokens:
+        lines += ["", *tokens]
     return "\n".join(lines) + "\n"
+
+
+def token_table(runs: Sequence[RunSummary]) -> list[str]:
+    """What the model was sent and answered, per stage: mean calls and tokens per episode.
+
+    Only runs whose reasoner counted tokens (the VLM path, the stand-in included) have rows;
+    an episode that never called a stage counts as zero for it, so a row sums to the episode's cost.
+    """
+    lines = ["| Run | stage | calls | input tokens | output tokens |", "|---|---|---|---|---|"]
+    rows = 0
+    for run in runs:
+        n = max(len(run.results), 1)
+        stages = sorted({s for r in run.results for s in r.reasoner_usage})
+        totals = [0.0, 0.0, 0.0]
+        for stage in stages:
+            used = [r.reasoner_usage[stage] for r in run.results if stage in r.reasoner_usage]
+            means = (
+                sum(u.calls for u in used) / n,
+                sum(u.input_tokens for u in used) / n,
+                sum(u.output_tokens for u in used) / n,
+            )
+            totals = [t + m for t, m in zip(totals, means, strict=True)]
+            lines.append(f"| {run.label} | {stage} | {means[0]:.1f} | {means[1]:,.0f} | {means[2]:,.0f} |")
+            rows += 1
+        if stages:
+            lines.append(f"| {run.label} | all | {totals[0]:.1f} | {totals[1]:,.0f} | {totals[2]:,.0f} |")
+    if not rows:
+        return []
+    return [*lines, "", "Per episode, mean over the run's episodes; tokens as the endpoint reported them."]
 
 
 def perturbation_table(runs: Sequence[RunSummary]) -> list[str]:

@@ -74,7 +74,10 @@ def bench_command(
     reasoner: Annotated[str, typer.Option(help="offline or llm.")] = "offline",
     model: Annotated[
         str | None,
-        typer.Option(help="Model for --reasoner llm; several, comma-separated, run one after another (Table 11)."),
+        typer.Option(
+            help="Model for --reasoner llm; several, comma-separated, run one after another (Table 11); "
+            "'standin' is the offline reasoner answering the rendered prompts."
+        ),
     ] = None,
     base_url: Annotated[str | None, typer.Option(help="OpenAI-compatible endpoint for --reasoner llm.")] = None,
     cache_dir: Annotated[Path | None, typer.Option(help="LLM response cache folder.")] = None,

@@ -132,7 +132,10 @@ def run_command(
     seed: Annotated[int, typer.Option(help="Scene seed.")] = 0,
     method: Annotated[str, typer.Option(help="nesycr, no_adaptation or llm_dm.")] = "nesycr",
     reasoner: Annotated[str, typer.Option(help="offline (default, no network) or llm.")] = "offline",
-    model: Annotated[str | None, typer.Option(help="Model name for --reasoner llm.")] = None,
+    model: Annotated[
+        str | None,
+        typer.Option(help="Model name for --reasoner llm; 'standin' is the offline reasoner answering the prompts."),
+    ] = None,
     base_url: Annotated[str | None, typer.Option(help="OpenAI-compatible endpoint for --reasoner llm.")] = None,
     cache_dir: Annotated[Path | None, typer.Option(help="LLM response cache folder.")] = None,
     replay: Annotated[bool, typer.Option(help="Answer LLM calls from the cache only; fail on a miss.")] = False,

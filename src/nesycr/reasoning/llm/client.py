@@ -22,6 +22,7 @@ from datetime import UTC, datetime
 from typing import Any
 
 from nesycr.errors import ConfigError, EndpointError, writable
+from nesycr.reasoning.llm import standin
 from nesycr.reasoning.llm.rate_limit import RateLimit, shared_limit
 from nesycr.reasoning.llm.request import ChatReply, ChatRequest, Rejection
 from nesycr.reasoning.llm.settings import LLMSettings, OutputMode
@@ -207,14 +208,21 @@ def _shared_sdk(settings: LLMSettings, api_key: str) -> Any:
     except ImportError:
         raise ConfigError("the VLM reasoner needs the openai package: pip install 'nesycr[llm]'") from None
     key = (api_key, settings.base_url, settings.timeout_s, settings.connect_timeout_s)
+    timeout = openai.Timeout(settings.timeout_s, connect=settings.connect_timeout_s)
     with _SDK_LOCK:
         if key not in _SDK_CLIENTS:
-            _SDK_CLIENTS[key] = openai.OpenAI(
-                api_key=api_key,
-                base_url=settings.base_url,
-                timeout=openai.Timeout(settings.timeout_s, connect=settings.connect_timeout_s),
-                max_retries=0,
-            )
+            if settings.is_standin:
+                _SDK_CLIENTS[key] = openai.OpenAI(
+                    api_key=api_key,
+                    base_url=standin.STANDIN_URL,
+                    timeout=timeout,
+                    max_retries=0,
+                    http_client=standin.http_client(),
+                )
+            else:
+                _SDK_CLIENTS[key] = openai.OpenAI(
+                    api_key=api_key, base_url=settings.base_url, timeout=timeout, max_retries=0
+                )
         return _SDK_CLIENTS[key]
 
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 import ast
 import re
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 from nesycr.errors import AnswerError, SymbolicError
 from nesycr.reasoning.llm.answer_text import (
@@ -262,15 +263,46 @@ def _fenced_blocks(text: str) -> list[tuple[str, str]]:
     return blocks
 
 
-def parse_code(answer: str, limit: int = 200_000) -> str:
-    """The Python program: the one python-fenced block, or the whole answer if it is bare Python."""
+@dataclass(frozen=True)
+class CodeRefusal:
+    """The code writer's answer that one step of the procedure cannot be carried out by any function."""
+
+    step: int
+    reason: str
+
+
+REFUSAL_LINE = re.compile(r"^\s*Cannot realise step (\d+)[^:\n]*:\s*(\S.*)$", re.MULTILINE)
+
+
+def _refusal(text: str, steps: int) -> CodeRefusal:
+    found = REFUSAL_LINE.search(text)
+    if found is None:
+        raise AnswerError("a refusal must read 'Cannot realise step N: why', with N the step's number")
+    step = int(found.group(1))
+    if not 1 <= step <= steps:
+        raise AnswerError(f"step {step} is not in the procedure, whose steps are numbered 1 to {steps}")
+    return CodeRefusal(step, found.group(2).strip())
+
+
+def parse_code(answer: str, limit: int = 200_000, steps: int = 0) -> str | CodeRefusal:
+    """The Python program: the one python-fenced block, or the whole answer if it is bare Python.
+
+    With `steps` (the procedure's length), an answer that refuses one step instead of writing
+    the program is read as a `CodeRefusal`, so the refused step can go back to the world model.
+    """
     if len(answer) > limit:
         raise AnswerError(f"the answer is {len(answer)} characters long, over the limit of {limit}")
     text = answer.replace("\r\n", "\n").replace("\ufeff", "")
     if not text.strip():
         raise AnswerError("the answer is empty; give the program in one ```python block")
     if looks_like_json(text) and '"code"' in text:
-        text = validate(CodeAnswer, json_object(text)).code
+        fields = validate(CodeAnswer, json_object(text))
+        if fields.cannot_realise.strip() and steps:
+            step_and_reason = re.sub(r"^(?i:step)\s*", "", fields.cannot_realise.strip())
+            return _refusal("Cannot realise step " + step_and_reason, steps)
+        text = fields.code
+    elif steps and REFUSAL_LINE.search(text) and "```" not in text:
+        return _refusal(text, steps)
     blocks = _fenced_blocks(text)
     python = [body for lang, body in blocks if lang in {"python", "py", "python3"}]
     if len(python) > 1:

@@ -15,11 +15,18 @@ from dataclasses import dataclass
 from types import MappingProxyType
 from typing import TypeVar
 
-from nesycr.errors import AnswerError, ParseError, ReasonerError, SymbolicError
+from nesycr.errors import AnswerError, OperatorRefused, ParseError, ReasonerError, SymbolicError
 from nesycr.reasoning.llm import stages
 from nesycr.reasoning.llm.answer_text import json_object, looks_like_json
 from nesycr.reasoning.llm.endpoint import Endpoint
-from nesycr.reasoning.llm.parsing import parse_code, parse_goal, parse_patch, parse_state, parse_transition
+from nesycr.reasoning.llm.parsing import (
+    CodeRefusal,
+    parse_code,
+    parse_goal,
+    parse_patch,
+    parse_state,
+    parse_transition,
+)
 from nesycr.reasoning.llm.prompts import COMMON, PromptBook
 from nesycr.reasoning.llm.request import ChatReply, Message, text_message, transcript, user_message
 from nesycr.reasoning.llm.schemas import (
@@ -143,15 +150,25 @@ class LLMReasoner:
         )
 
     def write_code(self, request: CodeRequest) -> str:
+        """The program; `OperatorRefused` when the model says a step cannot be carried out."""
         values = stages.code_values(request, self.prompts[COMMON])
-        return self._run(
+        steps = len(request.procedure)
+        answer = self._run(
             "write_code",
             "write_code",
             CodeAnswer,
             values,
             (),
-            lambda text: parse_code(text, self.settings.max_answer_chars),
+            lambda text: parse_code(text, self.settings.max_answer_chars, steps),
         )
+        if isinstance(answer, CodeRefusal):
+            op = request.procedure[answer.step - 1]
+            raise OperatorRefused(
+                op.name,
+                f"the code writer cannot realise step {answer.step} ({op.name}): {answer.reason}",
+                tuple(map(str, op.effects)),
+            )
+        return answer
 
     def ask(self, question: Question, read: Callable[[str], T]) -> T:
         """A baseline's free-form stage: its prompt file filled with the question's values."""

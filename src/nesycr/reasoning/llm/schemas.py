@@ -42,7 +42,11 @@ class PatchAnswer(Answer):
 
 
 class CodeAnswer(Answer):
-    code: str = Field(description="The whole Python program, without markdown fences.")
+    code: str = Field(description="The whole Python program, without markdown fences; '' when you refuse a step.")
+    cannot_realise: str = Field(
+        "",
+        description="'' when you write the program; else 'N: why' for the step N that no function can carry out.",
+    )
 
 
 class TextAnswer(Answer):

@@ -18,6 +18,9 @@ from pydantic import BaseModel, ConfigDict, Field, SecretStr, ValidationError, m
 
 from nesycr.errors import ConfigError
 
+STANDIN_MODEL = "standin"
+"""The model name that selects the in-process stand-in (`nesycr.reasoning.llm.standin`)."""
+
 
 class CacheMode(StrEnum):
     """`off`: no cache; `read-write`: answer from the cache, record what is new; `replay`: cache only."""
@@ -113,6 +116,20 @@ class LLMSettings(BaseModel):
             raise ValueError(f"cache mode {self.cache_mode.value!r} needs a cache folder: set cache_dir")
         return self
 
+    @model_validator(mode="after")
+    def _standin_is_local(self) -> LLMSettings:
+        if self.is_standin and self.base_url is not None:
+            raise ValueError(
+                f"model {STANDIN_MODEL!r} is the in-process stand-in and takes no base URL (got {self.base_url!r}); "
+                "drop the base URL, or name the model the server serves"
+            )
+        return self
+
+    @property
+    def is_standin(self) -> bool:
+        """Whether the model is the stand-in: the offline reasoner answering in a model's words."""
+        return self.model == STANDIN_MODEL
+
     @property
     def effective_cache_mode(self) -> CacheMode:
         if self.cache_mode is not None:
@@ -131,6 +148,8 @@ class LLMSettings(BaseModel):
         """The key to send; a local server (base_url set) needs none, OpenAI itself does."""
         if self.api_key is not None:
             return self.api_key.get_secret_value()
+        if self.is_standin:
+            return "standin"
         key = environ.get(self.api_key_env, "")
         if key:
             return key
