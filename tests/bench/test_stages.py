@@ -94,9 +94,11 @@ def test_the_program_is_asked_for_the_targets_api_with_the_sandbox_rules() -> No
             return "activate_vacuum()\n"
 
     spec = TaskSpecification("do it", ("floor",), Embodiment.SUCTION, ())
-    program = stages.synthesise_program(spec, Writer())
+    program = stages.synthesise_program(spec, Writer(), {"top": b"png"}, "- lid: a lid on a hinge")
     assert program.source == "activate_vacuum()\n" and program.embodiment is Embodiment.SUCTION
     assert "def activate_vacuum" in asked[0].api_reference and "import" in asked[0].api_reference
+    assert asked[0].scene == "- lid: a lid on a hinge"
+    assert [(i.caption, i.png) for i in asked[0].images] == [("target top", b"png")]
 
 
 @dataclass
@@ -172,14 +174,14 @@ def test_a_refused_operator_goes_back_to_the_method_and_the_next_program_is_kept
         asked.append(tuple(r.operator for r in refusals))
         return _spec(f"round {len(asked)}")
 
-    def synthesise(spec: TaskSpecification, reasoner: object) -> Program:
+    def synthesise(spec: TaskSpecification, reasoner: object, views: object, facts: str) -> Program:
         if spec.method == "round 1":
             raise OperatorRefused("OpenHingeLid", "operator OpenHingeLid: no motion", ("(not (Closed hinge_lid))",))
         return _program(spec)
 
     monkeypatch.setattr(stages, "synthesise_program", synthesise)
     run = EpisodeRun(JOB)
-    spec, program = episode_module._specify_and_synthesise(run, specify, reasoner=None)
+    spec, program = episode_module._specify_and_synthesise(run, specify, None, {}, "")
     assert asked == [(), ("OpenHingeLid",)]
     assert spec is not None and spec.method == "round 2" and program is not None
     assert run.errors == [], "a refusal the world model mended is not a failure"
@@ -192,24 +194,24 @@ def test_the_same_refusal_twice_or_past_the_budget_is_the_synthesis_failure(monk
         calls.append(refusals)
         return _spec("same")
 
-    def same(spec: TaskSpecification, reasoner: object) -> Program:
+    def same(spec: TaskSpecification, reasoner: object, views: object, facts: str) -> Program:
         raise OperatorRefused("GraspApple", "operator GraspApple: cannot", ())
 
     monkeypatch.setattr(stages, "synthesise_program", same)
     run = EpisodeRun(JOB)
-    assert episode_module._specify_and_synthesise(run, specify, reasoner=None)[1] is None
+    assert episode_module._specify_and_synthesise(run, specify, None, {}, "")[1] is None
     assert len(calls) == 2
     assert [(e.stage, e.kind) for e in run.errors] == [("synthesis", "OperatorRefused")]
 
     counter = iter(range(100))
 
-    def fresh(spec: TaskSpecification, reasoner: object) -> Program:
+    def fresh(spec: TaskSpecification, reasoner: object, views: object, facts: str) -> Program:
         name = f"Op{next(counter)}"
         raise OperatorRefused(name, f"operator {name}: cannot", ())
 
     monkeypatch.setattr(stages, "synthesise_program", fresh)
     calls.clear()
     run = EpisodeRun(JOB)
-    assert episode_module._specify_and_synthesise(run, specify, reasoner=None)[1] is None
+    assert episode_module._specify_and_synthesise(run, specify, None, {}, "")[1] is None
     assert len(calls) == episode_module.REFUSAL_ROUNDS + 1
     assert len(run.errors) == 1

@@ -27,6 +27,7 @@ from nesycr.env.config import Side
 from nesycr.env.demonstration import Demonstration
 from nesycr.env.film import FILM_FPS, FilmTrack
 from nesycr.env.scenario import LiveScenario, open_scenario, write_film
+from nesycr.env.scene_facts import scene_facts
 from nesycr.errors import BenchError, NesycrError, OperatorRefused, writable
 from nesycr.methods.registry import make_method
 from nesycr.methods.specification import TaskSpecification
@@ -80,7 +81,11 @@ class EpisodeRun:
 
 
 def _specify_and_synthesise(
-    run: EpisodeRun, specify: Callable[[tuple[Refusal, ...]], TaskSpecification], reasoner: Reasoner
+    run: EpisodeRun,
+    specify: Callable[[tuple[Refusal, ...]], TaskSpecification],
+    reasoner: Reasoner,
+    views: dict[str, bytes],
+    facts: str,
 ) -> tuple[TaskSpecification | None, Program | None]:
     """Specify, then synthesise; an operator the code writer refuses goes back to the world model.
 
@@ -93,7 +98,7 @@ def _specify_and_synthesise(
         if specification is None:
             return None, None
         try:
-            return specification, stages.synthesise_program(specification, reasoner)
+            return specification, stages.synthesise_program(specification, reasoner, views, facts)
         except OperatorRefused as exc:
             refusal = Refusal(exc.operator, exc.reason, exc.effects)
             if refusal in refusals or len(refusals) >= REFUSAL_ROUNDS:
@@ -148,13 +153,15 @@ def _execute_episode(job: EpisodeJob, limits: Limits | None, render: bool, scrat
         names = stages.object_aliases(job, demo, run.target_objects)
         target_state = run.target_state
 
+        views = before if with_images else {}
+
         def specify(refusals: tuple[Refusal, ...]) -> TaskSpecification:
             method = make_method(job.method, reasoner=reasoner)
-            views = before if with_images else {}
             problem = stages.transfer_problem(job, demo, target_state, run.target_objects, views, names)
             return stages.specify(method, replace(problem, refusals=refusals), clock)
 
-        run.specification, run.program = _specify_and_synthesise(run, specify, reasoner)
+        facts = scene_facts(live.world, lambda n: names.get(n, n))
+        run.specification, run.program = _specify_and_synthesise(run, specify, reasoner, views, facts)
 
     if run.program is not None:
         with clock.measure("simulation"):

@@ -107,10 +107,13 @@ def specify(method: Method, problem: TransferProblem, clock: Stopwatch) -> TaskS
     return specification
 
 
-def synthesise_program(specification: TaskSpecification, reasoner: Reasoner) -> Program:
-    """The program for the target's API, with the sandbox's rules beside the API text."""
+def synthesise_program(
+    specification: TaskSpecification, reasoner: Reasoner, views: dict[str, bytes], facts: str
+) -> Program:
+    """The program for the target's API, with the sandbox's rules beside the API text, the target's
+    views (where the reasoner reads images) and the geometry of its lids and drawers."""
     reference = api_reference(specification.embodiment) + "\n\n" + describe_rules()
-    return synthesise(specification, reasoner, api_reference=reference)
+    return synthesise(specification, reasoner, api_reference=reference, images=images(views, "target"), scene=facts)
 
 
 def execute(program: Program, live: LiveScenario, names: dict[str, str], limits: Limits | None) -> PolicyOutcome:

@@ -87,6 +87,10 @@ class WorldView(Protocol):
 
     def joint_range(self, name: str) -> tuple[float, float]: ...
 
+    def joint_frame(self, name: str) -> tuple[np.ndarray, np.ndarray]:
+        """World point and unit direction of the joint axis: a hinge's line, a slide's direction of travel."""
+        ...
+
     def in_hand(self, name: str) -> bool:
         """The in-hand test: between the fingertips (gripper) or at the cup (suction)."""
         ...

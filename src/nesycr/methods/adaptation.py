@@ -19,13 +19,11 @@ from nesycr.embodiment import Embodiment
 from nesycr.errors import UNRECOVERABLE, PatchError, ReasonerError, SymbolicError
 from nesycr.methods.patching import apply_patch
 from nesycr.methods.world_model import SymbolicWorldModel
-from nesycr.reasoning.protocol import Image, PatchAttempt, PatchRequest, Reasoner
+from nesycr.reasoning.protocol import APPLIED, Image, PatchAttempt, PatchRequest, Reasoner
 from nesycr.symbolic.atoms import Literal, State
 from nesycr.symbolic.execution import Rollout, Typing, rollout
 from nesycr.symbolic.operators import Operator
 from nesycr.symbolic.patch import Patch
-
-APPLIED = "applied"
 
 
 @dataclass(frozen=True)

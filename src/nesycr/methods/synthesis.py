@@ -18,7 +18,7 @@ from typing import Protocol
 from nesycr.embodiment import Embodiment
 from nesycr.env.api_spec import api_reference as describe_api
 from nesycr.errors import ReasonerError
-from nesycr.reasoning.protocol import CodeRequest, Reasoner
+from nesycr.reasoning.protocol import CodeRequest, Image, Reasoner
 from nesycr.symbolic.operators import Operator
 
 PYTHON_TAGS = frozenset({"python", "py", "python3"})
@@ -58,7 +58,14 @@ class Program:
     """The reasoner's whole answer, before the code block was taken out of it."""
 
 
-def code_request(spec: SpecificationLike, *, api_reference: str | None = None, feedback: str = "") -> CodeRequest:
+def code_request(
+    spec: SpecificationLike,
+    *,
+    api_reference: str | None = None,
+    feedback: str = "",
+    images: Sequence[Image] = (),
+    scene: str = "",
+) -> CodeRequest:
     """The request a reasoner answers with code; the API text defaults to the benchmark's for the target."""
     if api_reference is None:
         api_reference = describe_api(spec.embodiment)
@@ -69,6 +76,8 @@ def code_request(spec: SpecificationLike, *, api_reference: str | None = None, f
         procedure=tuple(spec.procedure),
         api_reference=api_reference,
         feedback=feedback,
+        images=tuple(images),
+        scene=scene,
     )
 
 
@@ -78,12 +87,15 @@ def synthesise(
     *,
     api_reference: str | None = None,
     feedback: str = "",
+    images: Sequence[Image] = (),
+    scene: str = "",
 ) -> Program:
     """Ask `reasoner` for the program that carries out `spec` on the target's end effector.
 
-    `feedback` says why a previous program was refused, for a second try.
+    `feedback` says why a previous program was refused, for a second try; `images` and `scene`
+    show the target as the program will find it.
     """
-    request = code_request(spec, api_reference=api_reference, feedback=feedback)
+    request = code_request(spec, api_reference=api_reference, feedback=feedback, images=images, scene=scene)
     answer = reasoner.write_code(request)
     if not isinstance(answer, str):
         raise ReasonerError(

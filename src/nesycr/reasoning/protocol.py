@@ -87,12 +87,20 @@ class GoalRequest:
     default_goal: tuple[Literal, ...]
 
 
+APPLIED = "applied"
+"""How the verdict of a patch that was applied begins (the rest says where the plan fails next)."""
+
+
 @dataclass(frozen=True)
 class PatchAttempt:
     """A previous proposal for the same adaptation and what became of it."""
 
     patch: Patch | None
     verdict: str
+
+    @property
+    def applied(self) -> bool:
+        return self.verdict.startswith(APPLIED)
 
 
 @dataclass(frozen=True)
@@ -128,6 +136,10 @@ class CodeRequest:
     procedure: tuple[Operator, ...]
     api_reference: str
     feedback: str = ""
+    images: tuple[Image, ...] = ()
+    """The target scene's views, as the program will find it."""
+    scene: str = ""
+    """Geometry the API does not give and the program must decide on: how lids and drawers move."""
 
 
 @dataclass(frozen=True)
@@ -222,8 +234,11 @@ class Reasoner(Protocol):
     """
 
     name: str
-    reads_images: bool
-    """Whether the reasoner looks at the views; the caller renders them only for one that does."""
+
+    @property
+    def reads_images(self) -> bool:
+        """Whether the reasoner looks at the views; the caller renders them only for one that does."""
+        ...
 
     def label_transition(self, request: TransitionRequest) -> Operator: ...
 

@@ -160,6 +160,11 @@ class World:
         low, high = self.model.jnt_range[self._joint_of(name)]
         return float(low), float(high)
 
+    def joint_frame(self, name: str) -> tuple[np.ndarray, np.ndarray]:
+        """The world point and unit direction of the object's joint axis (a hinge's line, a slide's travel)."""
+        joint = self._joint_of(name)
+        return self.data.xanchor[joint].copy(), self.data.xaxis[joint].copy()
+
     def touching_tool(self, name: str) -> bool:
         """Is any geom of the object in contact with a robot geom of the hand, fingers or cup?"""
         geoms = set(self._geoms[self.scene_object(name).name].tolist())

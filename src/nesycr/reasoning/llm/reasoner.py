@@ -87,7 +87,6 @@ class LLMReasoner:
     """NeSyCR's neural side behind any OpenAI-compatible chat endpoint."""
 
     name = "llm"
-    reads_images = True
 
     def __init__(self, settings: LLMSettings, *, endpoint: Endpoint | None = None) -> None:
         self.settings = settings
@@ -95,6 +94,11 @@ class LLMReasoner:
         self.prompts = PromptBook()
         self._usage: dict[str, StageUsage] = {stage: StageUsage() for stage in STAGES}
         self._records: list[CallRecord] = []
+
+    @property
+    def reads_images(self) -> bool:
+        """Whether the episode renders views for it: not for a text-only model (`images` off)."""
+        return self.settings.images
 
     # ------------------------------------------------------------ the protocol
 
@@ -158,7 +162,7 @@ class LLMReasoner:
             "write_code",
             CodeAnswer,
             values,
-            (),
+            request.images,
             lambda text: parse_code(text, self.settings.max_answer_chars, steps),
         )
         if isinstance(answer, CodeRefusal):

@@ -11,6 +11,7 @@ import base64
 import copy
 import hashlib
 import json
+import struct
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -19,6 +20,23 @@ from nesycr.reasoning.llm.settings import OutputMode
 from nesycr.reasoning.protocol import Image
 
 Message = dict[str, Any]
+
+LOW_DETAIL_PIXELS = 512
+"""The side of a vision model's low-detail thumbnail: an image no larger loses nothing at low detail."""
+
+
+def png_size(png: bytes) -> tuple[int, int] | None:
+    """(width, height) from a PNG's header; None for bytes that are not a PNG."""
+    if png[:8] != b"\x89PNG\r\n\x1a\n" or len(png) < 24:
+        return None
+    width, height = struct.unpack(">II", png[16:24])
+    return int(width), int(height)
+
+
+def image_detail(png: bytes) -> str:
+    """'low' for an image that fits the low-detail thumbnail (a third of the tokens, nothing lost), else 'high'."""
+    size = png_size(png)
+    return "low" if size is not None and max(size) <= LOW_DETAIL_PIXELS else "high"
 
 
 def image_data_url(image: Image) -> str:
@@ -33,7 +51,8 @@ def user_message(text: str, images: Sequence[Image] = ()) -> Message:
     parts: list[dict[str, Any]] = [{"type": "text", "text": text}]
     for image in images:
         parts.append({"type": "text", "text": image.caption})
-        parts.append({"type": "image_url", "image_url": {"url": image_data_url(image)}})
+        url = {"url": image_data_url(image), "detail": image_detail(image.png)}
+        parts.append({"type": "image_url", "image_url": url})
     return {"role": "user", "content": parts}
 
 

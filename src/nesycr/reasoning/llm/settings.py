@@ -59,6 +59,7 @@ ENVIRONMENT: Mapping[str, str] = {
     "max_rpm": "NESYCR_LLM_MAX_RPM",
     "max_tpm": "NESYCR_LLM_MAX_TPM",
     "rate_file": "NESYCR_LLM_RATE_FILE",
+    "images": "NESYCR_LLM_IMAGES",
 }
 """Environment variable for each setting; `OPENAI_BASE_URL` is read too when no base URL is set."""
 

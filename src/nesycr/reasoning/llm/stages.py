@@ -121,24 +121,53 @@ def goal_values(request: GoalRequest) -> dict[str, str]:
     }
 
 
+def _names(blocks: str) -> str:
+    """The action names of a patch side: the first line of each block."""
+    names = [block.strip().splitlines()[0].strip() for block in blocks.split("\n\n") if block.strip()]
+    if len(names) > 4:
+        return f"{len(names)} actions ({names[0]} ... {names[-1]})"
+    return ", ".join(names) or "nothing"
+
+
 def _history(request: PatchRequest) -> str:
+    """Earlier proposals, each in one line by the actions it replaced and put in, with what became of it.
+
+    An applied proposal is in the plan above already, so its blocks would only repeat it. The
+    latest proposal, if it was not applied, is shown in full: it is the one to correct.
+    """
     if not request.history:
         return ""
     lines = ["", "Earlier proposals for this plan and what became of them:"]
+    last = len(request.history)
     for number, attempt in enumerate(request.history, start=1):
-        if attempt.patch is None:
+        patch = attempt.patch
+        if patch is None:
             lines.append(f"{number}. (no usable patch) -> {attempt.verdict}")
-            continue
-        lines.append(f"{number}. SEARCH:\n{attempt.patch.search or NONE}\nREPLACE:\n{attempt.patch.replace or NONE}")
-        lines.append(f"   -> {attempt.verdict}")
+        elif number == last and not attempt.applied:
+            lines.append(f"{number}. SEARCH:\n{patch.search or NONE}\nREPLACE:\n{patch.replace or NONE}")
+            lines.append(f"   -> {attempt.verdict}")
+        else:
+            lines.append(f"{number}. replaced {_names(patch.search)} with {_names(patch.replace)} -> {attempt.verdict}")
     return "\n".join(lines) + "\n"
 
 
-def _kinds(operators: Sequence[Operator]) -> str:
+KINDS_LABEL = "Kinds of action in the demonstration (a name alone: the plan above holds that action as it is):"
+
+
+def _kinds(operators: Sequence[Operator], plan: Sequence[Operator]) -> str:
+    """Each demonstrated kind once, in demonstration order; by name only where the plan shows its block.
+
+    Only a name whose every block in the plan is this very block is shortened, so the name
+    alone says which block it is; the first patch of a plan otherwise repeats the whole plan.
+    """
     seen: dict[str, Operator] = {}
     for op in operators:
         seen.setdefault(op.name, op)
-    return _blocks(tuple(seen.values()))
+    in_plan: dict[str, set[Operator]] = {}
+    for op in plan:
+        in_plan.setdefault(op.name, set()).add(op)
+    blocks = [op.name if in_plan.get(op.name) == {op} else format_operator(op) for op in seen.values()]
+    return "\n\n".join(blocks) or NONE
 
 
 def patch_procedure(request: PatchRequest) -> tuple[Operator, ...]:
@@ -166,7 +195,7 @@ def patch_values(request: PatchRequest) -> dict[str, str]:
         "violated": _literals(request.violated),
         "goal": _literals(request.goal),
         "unmet_goal": _literals(request.unmet_goal),
-        "demonstration": _kinds(request.demonstration),
+        "demonstration": _kinds(request.demonstration, patch_procedure(request)),
         "history": _history(request),
     }
 
@@ -185,5 +214,10 @@ def code_values(request: CodeRequest, forms: PromptTemplate) -> dict[str, str]:
         "objects": _objects(request.objects),
         "embodiment": embodiment_text(request.embodiment),
         "procedure": procedure,
+        "scene": "\nHow the lids and drawers of this scene move (the API does not say):\n"
+        + request.scene.strip()
+        + "\n"
+        if request.scene.strip()
+        else "",
         "feedback": _feedback(forms, request.feedback),
     }

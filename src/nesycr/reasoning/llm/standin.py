@@ -18,7 +18,6 @@ import base64
 import json
 import math
 import re
-import struct
 import sys
 from collections.abc import Callable, Mapping
 from dataclasses import replace
@@ -26,7 +25,9 @@ from typing import Any, TypeVar
 
 from nesycr.embodiment import Embodiment
 from nesycr.errors import NesycrError, OperatorRefused, ParseError, ReasonerError, SymbolicError
+from nesycr.reasoning.llm.request import png_size
 from nesycr.reasoning.llm.settings import STANDIN_MODEL
+from nesycr.reasoning.llm.stages import KINDS_LABEL, patch_procedure
 from nesycr.reasoning.protocol import CodeRequest, GoalRequest, PatchRequest, TransitionRequest
 from nesycr.symbolic.atoms import Literal, State
 from nesycr.symbolic.execution import rollout
@@ -54,8 +55,9 @@ REFUSAL_MARK = "the code writer could not realise "
 
 IMAGE_BASE_TOKENS = 85
 IMAGE_TILE_TOKENS = 170
-"""A vision model's cost of one image at high detail: a base, plus one share per 512-pixel tile
-after the image is fitted within 2048 x 2048 and its shorter side brought to at most 768."""
+"""A vision model's cost of one image: the base alone at low detail; at high detail, the base plus
+one share per 512-pixel tile after the image is fitted within 2048 x 2048 and its shorter side
+brought to at most 768."""
 
 
 T = TypeVar("T")
@@ -141,6 +143,25 @@ def _demonstration(text: str, index: int, before: State) -> tuple[State, ...]:
     for added, removed in steps[index - 1 :]:
         states.append((states[-1] - removed) | added)
     return tuple(states)
+
+
+def _kinds(text: str, plan: tuple[Operator, ...]) -> tuple[Operator, ...]:
+    """The demonstrated kinds: a block in full, or a name alone for the plan's block of that name."""
+    by_name = {op.name: op for op in plan}
+    kinds = []
+    for block in text.split("\n\n"):
+        block = block.strip()
+        if block == "None" or not block:
+            continue
+        if "\n" in block:
+            kinds.extend(_operators(block))
+        elif block in by_name:
+            kinds.append(by_name[block])
+        else:
+            raise StandInError(
+                f"the demonstrated kind {block!r} is named alone but the plan holds no action of that name"
+            )
+    return tuple(kinds)
 
 
 def _embodiment(text: str) -> Embodiment:
@@ -255,8 +276,8 @@ def _patch(offline: Any, user: str, as_json: bool) -> str:
         violated=_literals(section(user, "Preconditions that do not hold:")),
         goal=_literals(section(user, "Goal:")),
         unmet_goal=_literals(section(user, "Goal literals not yet reached:")),
-        demonstration=_operators(section(user, "Kinds of action in the demonstration:")),
     )
+    request = replace(request, demonstration=_kinds(section(user, KINDS_LABEL), patch_procedure(request)))
     initial = section(user, "State of the new setting before the first action:")
     if not initial.startswith("(not given)"):
         request = replace(request, states=rollout(_state(initial), request.executed).states)
@@ -316,13 +337,13 @@ def estimate_tokens(text: str) -> int:
     return sum(max(1, math.ceil(len(w) / 4)) if w[0].isalnum() else 1 for w in words)
 
 
-def image_tokens(png: bytes) -> int:
-    """A high-detail image's tokens from its size (the PNG header's width and height)."""
-    if png[:8] != b"\x89PNG\r\n\x1a\n" or len(png) < 24:
+def image_tokens(png: bytes, detail: str = "high") -> int:
+    """An image's tokens from its size (the PNG header's width and height) and its detail."""
+    size = png_size(png)
+    if size is None or detail == "low":
         return IMAGE_BASE_TOKENS
-    pixels_wide, pixels_high = struct.unpack(">II", png[16:24])
-    fit = min(1.0, 2048 / max(pixels_wide, pixels_high))
-    width, height = float(pixels_wide) * fit, float(pixels_high) * fit
+    fit = min(1.0, 2048 / max(size))
+    width, height = float(size[0]) * fit, float(size[1]) * fit
     shrink = min(1.0, 768 / min(width, height))
     tiles = math.ceil(width * shrink / 512) * math.ceil(height * shrink / 512)
     return IMAGE_BASE_TOKENS + IMAGE_TILE_TOKENS * tiles
@@ -342,7 +363,8 @@ def request_tokens(body: Mapping[str, Any]) -> int:
                 total += estimate_tokens(str(part["text"]))
             elif part.get("type") == "image_url":
                 url = str(part["image_url"]["url"])
-                total += image_tokens(base64.b64decode(url.split(",", 1)[1][:64]))
+                detail = str(part["image_url"].get("detail", "high"))
+                total += image_tokens(base64.b64decode(url.split(",", 1)[1][:64]), detail)
     schema = body.get("response_format", {}).get("json_schema")
     if schema is not None:
         total += estimate_tokens(json.dumps(schema))
