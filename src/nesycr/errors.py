@@ -102,6 +102,16 @@ class OperatorRefused(ReasonerError):
         super().__init__(message)
 
 
+class NoRobotAction(ReasonerError):
+    """The labeller reads a demonstrated step as none of the robot's doing: what changed settled,
+    rolled or was brushed. The world model then joins the step to its neighbour instead of
+    teaching an operator no primitive can realise."""
+
+    def __init__(self, reason: str) -> None:
+        self.reason = reason
+        super().__init__(f"no robot action in this step: {reason}")
+
+
 class ReplayMissError(ReasonerError):
     """Replay mode met a request that is not in the cache."""
 

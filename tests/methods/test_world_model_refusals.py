@@ -123,3 +123,31 @@ def test_a_lid_closed_with_no_handle_held_is_refused_then_relabelled_as_the_carr
     carry = next(op for op in model.operators if atoms("(OverOf apple hinge_body)") <= op.add)
     assert not any(a.predicate in ("Open", "Closed") for a in carry.add | carry.delete)
     synthesise(_spec(states, objects, (refusal,)), OfflineReasoner())
+
+
+def test_a_step_the_labeller_calls_no_robot_action_is_joined_to_its_neighbour_without_a_refusal() -> None:
+    from nesycr.errors import NoRobotAction
+    from nesycr.methods.world_model import NO_ACTION_LABEL
+    from nesycr.reasoning.protocol import TransitionRequest
+    from nesycr.symbolic.operators import Operator
+
+    demo = _knocked_ajar()
+    states, objects = tuple(demo.states), demo.objects
+    plain = build_world_model(states, objects, "do the task", OfflineReasoner())
+    ajar = next(t for t, op in enumerate(plain.operators, start=1) if op.delete == atoms("(Closed hinge_lid)"))
+
+    class Careful(OfflineReasoner):
+        """Says what a careful model says of the knocked lid: the robot did not do that."""
+
+        def label_transition(self, request: TransitionRequest) -> Operator:
+            if request.before - request.after == atoms("(Closed hinge_lid)") and not request.after - request.before:
+                raise NoRobotAction("the arm brushed the lid on its way out")
+            return super().label_transition(request)
+
+    model = build_world_model(states, objects, "do the task", Careful())
+    assert [(r.kind, r.refused, r.reason) for r in model.repairs] == [
+        ("merged", NO_ACTION_LABEL, "the arm brushed the lid on its way out")
+    ]
+    assert len(model.operators) == len(plain.operators) - 1
+    assert model.keyframes == plain.keyframes[:ajar] + plain.keyframes[ajar + 1 :]
+    assert len(model.states) == len(model.operators) + 1

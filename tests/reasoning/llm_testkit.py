@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import struct
+import zlib
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -73,6 +75,12 @@ STACKED = parse_state(
 - (OnTopOf red_cube floor)
 - (OnTopOf toy_box floor)"""
 )
+
+
+def png_of_size(width: int, height: int) -> bytes:
+    """A PNG header of the given size, all a size reader looks at."""
+    chunk = b"IHDR" + struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)
+    return b"\x89PNG\r\n\x1a\n" + struct.pack(">I", 13) + chunk + struct.pack(">I", zlib.crc32(chunk))
 
 
 def transition_request(**changes: Any) -> TransitionRequest:

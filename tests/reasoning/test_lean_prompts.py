@@ -8,8 +8,6 @@ The code request carries the target's views and how its lids and drawers move.
 
 from __future__ import annotations
 
-import struct
-import zlib
 from dataclasses import replace
 
 import pytest
@@ -22,12 +20,7 @@ from nesycr.reasoning.llm.stages import KINDS_LABEL, code_values, patch_values
 from nesycr.reasoning.protocol import APPLIED, Image, PatchAttempt
 from nesycr.symbolic.patch import Patch
 from nesycr.symbolic.text import format_operator, format_operators
-from tests.reasoning.llm_testkit import PROCEDURE, code_request, patch_request, reasoner_for
-
-
-def png(width: int, height: int) -> bytes:
-    chunk = b"IHDR" + struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)
-    return b"\x89PNG\r\n\x1a\n" + struct.pack(">I", 13) + chunk + struct.pack(">I", zlib.crc32(chunk))
+from tests.reasoning.llm_testkit import PROCEDURE, code_request, patch_request, png_of_size, reasoner_for
 
 
 def test_a_demonstrated_kind_the_plan_holds_unchanged_is_named_not_repeated() -> None:
@@ -74,9 +67,9 @@ def test_applied_proposals_are_summarised_and_only_the_last_refused_one_is_shown
 
 
 def test_images_that_fit_the_low_detail_thumbnail_go_at_low_detail_and_cost_its_tokens() -> None:
-    assert image_detail(png(384, 384)) == "low" and image_detail(png(512, 300)) == "low"
-    assert image_detail(png(513, 100)) == "high" and image_detail(b"not a png") == "high"
-    message = user_message("look", (Image("top", png(384, 384)), Image("wide", png(1024, 1024))))
+    assert image_detail(png_of_size(384, 384)) == "low" and image_detail(png_of_size(512, 300)) == "low"
+    assert image_detail(png_of_size(513, 100)) == "high" and image_detail(b"not a png") == "high"
+    message = user_message("look", (Image("top", png_of_size(384, 384)), Image("wide", png_of_size(1024, 1024))))
     details = [part["image_url"]["detail"] for part in message["content"] if part["type"] == "image_url"]
     assert details == ["low", "high"]
     body = {"model": "standin", "messages": [message]}
@@ -85,7 +78,7 @@ def test_images_that_fit_the_low_detail_thumbnail_go_at_low_detail_and_cost_its_
 
 def test_the_code_request_shows_the_target_s_views_and_how_its_lids_and_drawers_move() -> None:
     scene = "- hinge_lid: a lid on a hinge through [0.7, 0.1, 0.6] along [0.0, 1.0, 0.0]"
-    request = replace(code_request(), images=(Image("target top", png(384, 384)),), scene=scene)
+    request = replace(code_request(), images=(Image("target top", png_of_size(384, 384)),), scene=scene)
     llm = reasoner_for(LLMSettings(model=standin.STANDIN_MODEL, output_mode="text"))
     values = code_values(request, llm.prompts[COMMON])
     assert values["scene"] == f"\nHow the lids and drawers of this scene move (the API does not say):\n{scene}\n"

@@ -105,3 +105,10 @@ def test_a_step_s_images_are_captioned_with_the_step_not_only_the_recording_s_ke
 def test_the_code_prompt_says_the_demonstration_s_descriptions_may_be_stale(reasoner: LLMReasoner) -> None:
     text = system(reasoner, "write_code", CodeAnswer)
     assert "may not fit this scene" in text and "these say what holds here" in text
+
+
+def test_the_label_prompt_lets_a_step_be_no_robot_action(reasoner: LLMReasoner) -> None:
+    for mode in (OutputMode.TEXT, OutputMode.JSON_SCHEMA):
+        text = system(reasoner, "label_transition", TransitionAnswer, mode)
+        assert "Some steps are no action of the robot's" in text and "give None as the action" in text
+    assert 'write "- None" under Action' in system(reasoner, "label_transition", TransitionAnswer)

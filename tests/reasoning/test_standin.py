@@ -9,10 +9,9 @@ answer. A code writer's refusal travels back as an `OperatorRefused` either way.
 from __future__ import annotations
 
 import json
-import struct
-import zlib
 
 import pytest
+from pytest_httpserver import HTTPServer
 
 from nesycr.errors import AnswerError, ConfigError, OperatorRefused, ReasonerError
 from nesycr.reasoning.llm import LLMReasoner, standin
@@ -22,10 +21,12 @@ from nesycr.reasoning.offline import OfflineReasoner
 from nesycr.reasoning.protocol import CodeRequest
 from nesycr.symbolic.operators import Operator
 from nesycr.symbolic.text import parse_literal
+from tests.reasoning.llm_fake_server import FakeVLM
 from tests.reasoning.llm_testkit import (
     code_request,
     goal_request,
     patch_request,
+    png_of_size,
     reasoner_for,
     transition_request,
 )
@@ -60,14 +61,9 @@ def test_token_estimates_follow_word_pieces_and_image_tiles() -> None:
     assert standin.estimate_tokens("(OnTopOf a b)") == 6
     assert standin.estimate_tokens("") == 0
 
-    def png(width: int, height: int) -> bytes:
-        header = struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)
-        chunk = b"IHDR" + header
-        return b"\x89PNG\r\n\x1a\n" + struct.pack(">I", 13) + chunk + struct.pack(">I", zlib.crc32(chunk))
-
-    assert standin.image_tokens(png(512, 512)) == 85 + 170
-    assert standin.image_tokens(png(1024, 1024)) == 85 + 4 * 170
-    assert standin.image_tokens(png(4096, 2048)) == 85 + 6 * 170
+    assert standin.image_tokens(png_of_size(512, 512)) == 85 + 170
+    assert standin.image_tokens(png_of_size(1024, 1024)) == 85 + 4 * 170
+    assert standin.image_tokens(png_of_size(4096, 2048)) == 85 + 6 * 170
     assert standin.image_tokens(b"not a png") == 85
 
 
@@ -142,3 +138,34 @@ def test_a_standin_that_cannot_answer_fails_the_stage_as_the_offline_reasoner_wo
         OfflineReasoner().label_transition(request)
     with pytest.raises(AnswerError, match=r"stage label_transition: no usable answer in 3 tries"):
         standin_reasoner("text").label_transition(request)
+
+
+def test_a_step_that_is_no_robot_action_is_read_from_text_and_from_json() -> None:
+    from nesycr.reasoning.llm.parsing import NoAction, Vocabulary, parse_transition
+    from nesycr.symbolic.predicates import DEFAULT_PREDICATES
+
+    vocabulary = Vocabulary.of(DEFAULT_PREDICATES, ("floor", "apple"))
+    text = "Rationale:\nThe apple rolled on its own.\nAction:\n- None\n"
+    assert parse_transition(text, vocabulary) == NoAction("The apple rolled on its own.")
+    fields = {"rationale": "It settled.", "action": "None", "preconditions": [], "effects": []}
+    assert parse_transition(json.dumps(fields), vocabulary) == NoAction("It settled.")
+
+
+def test_the_vlm_labeller_s_none_reaches_the_world_model_as_no_robot_action(server: HTTPServer, fake: FakeVLM) -> None:
+    from nesycr.errors import NoRobotAction
+    from tests.reasoning.llm_testkit import settings_for
+
+    fake.queue("Rationale:\nThe lid swung when the arm brushed it.\nAction:\n- None\n")
+    with pytest.raises(NoRobotAction, match="the arm brushed it"):
+        reasoner_for(settings_for(server)).label_transition(transition_request())
+    assert len(fake.bodies) == 1, "a None is an answer, not a reason to ask again"
+
+
+def test_a_label_request_re_asked_with_feedback_is_still_read_whole() -> None:
+    """The feedback follows the demonstration's change list; it is no step of it (a crash once)."""
+    from tests.reasoning.llm_testkit import AFTER, BEFORE
+
+    request = transition_request(
+        index=1, demonstration=(BEFORE, AFTER), feedback="the previous answer could not be used: no effects"
+    )
+    assert standin_reasoner("text").label_transition(request) == OfflineReasoner().label_transition(request)

@@ -13,8 +13,10 @@ A world model can be rebuilt with `refusals`: operators the code writer could no
 (a side effect of the demonstration taught as an action, a lid that only sagged). Each
 transition labelled with a refused operator is asked again with the refusal, for an operator
 of the robot's own action; when no other reading verifies, the transition is merged into its
-neighbour (its state is dropped, so the change joins the next action). Each repair is kept
-in `SymbolicWorldModel.repairs` with its reason.
+neighbour (its state is dropped, so the change joins the next action). A step the labeller
+reads as none of the robot's doing (`NoRobotAction`: an apple that rolled, a lid the arm
+brushed) is joined to its neighbour the same way, without a refusal first. Each repair is
+kept in `SymbolicWorldModel.repairs` with its reason.
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from nesycr.errors import UNRECOVERABLE, ReasonerError, SymbolicError
+from nesycr.errors import UNRECOVERABLE, NoRobotAction, ReasonerError, SymbolicError
 from nesycr.methods.goal import default_goal
 from nesycr.methods.relation_filter import steady_relations
 from nesycr.reasoning.protocol import GoalRequest, Image, Reasoner, TransitionRequest
@@ -195,6 +197,8 @@ class _Labeller:
                 op = self.reasoner.label_transition(request)
             except UNRECOVERABLE:
                 raise
+            except NoRobotAction:
+                raise
             except ReasonerError as exc:
                 self.trace.append(LabelAttempt(t, attempt, None, f"reasoner error: {exc}"))
                 feedback = f"the previous answer could not be used: {exc}"
@@ -211,6 +215,10 @@ class _Labeller:
             f"transition {t} (keyframe {keyframes[t - 1]} -> {keyframes[t]}) could not be labelled in "
             f"{self.max_tries} tries; last problem: {self.trace[-1].verdict}"
         )
+
+
+NO_ACTION_LABEL = "(no robot action)"
+"""What a repair names for a step the labeller said the robot did not cause."""
 
 
 def build_world_model(
@@ -237,8 +245,28 @@ def build_world_model(
     operators: list[Operator] = []
     repairs: list[ModelRepair] = []
     t = 1
+
+    def merge(name: str, reason: str) -> None:
+        """Join step t to its neighbour: the next one, or for the last step the one before it."""
+        nonlocal t
+        if len(kept) < 3:
+            raise ReasonerError(
+                f"the step to keyframe {keyframes[t]} ({name}) must be joined to a neighbour ({reason}), "
+                "but the demonstration has no other step"
+            )
+        drop = t if t + 1 < len(kept) else t - 1
+        if drop == t - 1:
+            operators.pop()
+            t -= 1
+        repairs.append(ModelRepair("merged", keyframes[drop], name, "", reason))
+        del kept[drop], keyframes[drop]
+
     while t < len(kept):
-        op = labeller.label(t, kept, keyframes)
+        try:
+            op = labeller.label(t, kept, keyframes)
+        except NoRobotAction as exc:
+            merge(NO_ACTION_LABEL, exc.reason)
+            continue
         refusal = next((r for r in refusals if r.matches(op)), None)
         if refusal is None:
             operators.append(op)
@@ -255,19 +283,7 @@ def build_world_model(
             operators.append(again)
             t += 1
             continue
-        if len(kept) < 3:
-            raise ReasonerError(
-                f"operator {op.name} was refused by the code writer ({refusal.reason}) and its transition has "
-                "no neighbour to merge into"
-            )
-        # Into the next step, or, for the last one, into the step before it.
-        drop = t if t + 1 < len(kept) else t - 1
-        if drop == t - 1:
-            operators.pop()
-            t -= 1
-        reason = f"{refusal.reason}; no other reading: {why}"
-        repairs.append(ModelRepair("merged", keyframes[drop], op.name, "", reason))
-        del kept[drop], keyframes[drop]
+        merge(op.name, f"{refusal.reason}; no other reading: {why}")
     fallback = default_goal(kept, operators)
     proposed = reasoner.propose_goal(
         GoalRequest(instruction, tuple(objects), predicates, tuple(kept), tuple(operators), fallback)

@@ -139,15 +139,32 @@ def _operator(name: str, pre: Sequence[Condition], eff: Sequence[Condition], des
         raise AnswerError(f"the action is not valid: {exc}") from None
 
 
-def parse_transition(answer: str, vocabulary: Vocabulary, limit: int = 200_000) -> Operator:
-    """The operator that names one demonstrated transition."""
+NO_ACTION = "None"
+"""The action name that says the robot did not cause the step's changes."""
+
+
+@dataclass(frozen=True)
+class NoAction:
+    """The labeller's answer that the step's changes are none of the robot's doing."""
+
+    reason: str
+
+
+def parse_transition(answer: str, vocabulary: Vocabulary, limit: int = 200_000) -> Operator | NoAction:
+    """The operator that names one demonstrated transition, or `NoAction` when the answer's action is None."""
     text = _prepare(answer, limit)
     if looks_like_json(text):
         data = validate(TransitionAnswer, json_object(text))
+        if data.action.strip() == NO_ACTION:
+            return NoAction(data.rationale.strip() or "the answer names no action")
         pre = _strings(data.preconditions, vocabulary, "preconditions")
         eff = _strings(data.effects, vocabulary, "effects")
         return _operator(action_name(data.action), pre, eff, data.rationale)
     found = sections(strip_fences(text), TRANSITION_HEADERS)
+    said = [line.text.strip().removeprefix("- ").strip() for line in found.get("action", ()) if line.text.strip()]
+    if said[:1] == [NO_ACTION]:
+        rationale = " ".join(line.text.strip() for line in found.get("rationale", found["preamble"]))
+        return NoAction(rationale.strip() or "the answer names no action")
     for name in ("preconditions", "effects"):
         if name not in found:
             raise AnswerError(f"the answer has no '{name.capitalize()}:' section; give Action, Preconditions, Effects")

@@ -15,12 +15,13 @@ from dataclasses import dataclass
 from types import MappingProxyType
 from typing import TypeVar
 
-from nesycr.errors import AnswerError, OperatorRefused, ParseError, ReasonerError, SymbolicError
+from nesycr.errors import AnswerError, NoRobotAction, OperatorRefused, ParseError, ReasonerError, SymbolicError
 from nesycr.reasoning.llm import stages
 from nesycr.reasoning.llm.answer_text import json_object, looks_like_json
 from nesycr.reasoning.llm.endpoint import Endpoint
 from nesycr.reasoning.llm.parsing import (
     CodeRefusal,
+    NoAction,
     parse_code,
     parse_goal,
     parse_patch,
@@ -103,9 +104,10 @@ class LLMReasoner:
     # ------------------------------------------------------------ the protocol
 
     def label_transition(self, request: TransitionRequest) -> Operator:
+        """The step's operator; `NoRobotAction` when the model says the robot did not cause its changes."""
         vocabulary = Vocabulary.of(request.predicates, request.objects)
         values = stages.transition_values(request, self.prompts[COMMON], self.settings.label_context)
-        return self._run(
+        answer = self._run(
             "label_transition",
             "label_transition",
             TransitionAnswer,
@@ -113,6 +115,9 @@ class LLMReasoner:
             request.images,
             lambda text: parse_transition(text, vocabulary, self.settings.max_answer_chars),
         )
+        if isinstance(answer, NoAction):
+            raise NoRobotAction(answer.reason)
+        return answer
 
     def translate_observation(self, request: ObservationRequest) -> State:
         mode = self.settings.reference_states

@@ -20,11 +20,14 @@ class Answer(BaseModel):
 
 
 class TransitionAnswer(Answer):
-    action: str = Field(description="One CamelCase action name that says what was done, e.g. PickUpRedCube.")
+    action: str = Field(
+        description="One CamelCase action name that says what was done, e.g. PickUpRedCube; "
+        "'None' when the robot did not cause the step's changes (then [] for both lists)."
+    )
     preconditions: list[str] = Field(
         description="Each precondition literal, one string each, e.g. '(GripperOpen)'; [] for none."
     )
-    effects: list[str] = Field(description="Each effect literal, one string each; never empty.")
+    effects: list[str] = Field(description="Each effect literal, one string each; empty only for action 'None'.")
 
 
 class StateAnswer(Answer):

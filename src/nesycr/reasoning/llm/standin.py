@@ -136,7 +136,8 @@ def _demonstration(text: str, index: int, before: State) -> tuple[State, ...]:
     label = "What each step of the whole demonstration changed, for context:"
     if label not in text:
         return ()
-    steps = [_change_line(line.split(": ", 1)[1]) for line in section(text, label).splitlines()]
+    lines = re.findall(r"^Step \d+: (.*)$", section(text, label), re.MULTILINE)
+    steps = [_change_line(line) for line in lines]
     states = [before]
     for added, removed in reversed(steps[: index - 1]):
         states.insert(0, (states[0] - added) | removed)
