@@ -93,3 +93,32 @@ def test_a_text_only_model_gets_no_views_rendered(monkeypatch: pytest.MonkeyPatc
     monkeypatch.setenv("NESYCR_LLM_IMAGES", "0")
     settings = LLMSettings.from_options(model="standin")
     assert not settings.images and not reasoner_for(settings).reads_images
+
+
+def test_a_label_request_shows_the_steps_around_it_not_the_whole_demonstration() -> None:
+    from nesycr.reasoning.llm.prompts import PromptBook
+    from nesycr.reasoning.llm.stages import transition_values
+    from tests.reasoning.llm_testkit import AFTER, BEFORE, transition_request
+
+    states = (BEFORE, AFTER) * 10 + (BEFORE,)  # 20 steps
+    request = transition_request(index=10, before=BEFORE, after=AFTER, demonstration=states)
+    forms = PromptBook()[COMMON]
+    shown = transition_values(request, forms, window=3)["demonstration"]
+    assert "What steps 7 to 13 of the demonstration's 20 changed, for context:" in shown
+    assert [line.split(":")[0] for line in shown.splitlines() if line.startswith("Step ")] == [
+        f"Step {i}" for i in range(7, 14)
+    ]
+    assert transition_values(request, forms, window=0)["demonstration"].count("\nStep ") == 20
+    edge = transition_values(transition_request(index=1, demonstration=states), forms, window=3)["demonstration"]
+    assert "steps 1 to 4 of the demonstration's 20" in edge
+    assert LLMSettings().label_window == 8
+
+
+def test_the_standin_rebuilds_the_shown_steps_states_from_a_window() -> None:
+    from nesycr.reasoning.llm.stages import demonstration_changes
+    from tests.reasoning.llm_testkit import AFTER, BEFORE
+
+    states = (BEFORE, AFTER) * 10 + (BEFORE,)
+    text = demonstration_changes(states, 10, 3)
+    assert standin._demonstration(text, 10, states[9]) == states[6:14]
+    assert standin._demonstration(demonstration_changes(states), 10, states[9]) == states

@@ -106,7 +106,9 @@ class LLMReasoner:
     def label_transition(self, request: TransitionRequest) -> Operator:
         """The step's operator; `NoRobotAction` when the model says the robot did not cause its changes."""
         vocabulary = Vocabulary.of(request.predicates, request.objects)
-        values = stages.transition_values(request, self.prompts[COMMON], self.settings.label_context)
+        values = stages.transition_values(
+            request, self.prompts[COMMON], self.settings.label_context, self.settings.label_window
+        )
         answer = self._run(
             "label_transition",
             "label_transition",

@@ -98,8 +98,11 @@ class LLMSettings(BaseModel):
     """With a privileged observer state: `use` it without a call (as the paper's benchmark does),
     `show` it to the model as observed facts, or `ignore` it (the model reads the images only)."""
     label_context: bool = True
-    """When labelling one step, also show what every step of the demonstration changed (one line
-    each); off gives the paper's inputs only (the two states, their difference, the views)."""
+    """When labelling one step, also show what the steps around it changed (one line each); off
+    gives the paper's inputs only (the two states, their difference, the views)."""
+    label_window: int = Field(8, ge=0)
+    """How many steps before and after the labelled one that context shows; 0 shows every step.
+    Every step in every request makes labelling cost grow with the square of the demonstration."""
     max_answer_chars: int = Field(200_000, gt=0)
     max_rpm: float | None = Field(None, gt=0)
     """Requests per minute the whole run may send (every thread and process sharing `rate_file`)."""

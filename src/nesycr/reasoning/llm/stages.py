@@ -63,15 +63,27 @@ def _one_line(before: State, after: State) -> str:
     return "; ".join(changes) or "(no atom changed)"
 
 
-def demonstration_changes(states: Sequence[State]) -> str:
-    """What each step of the whole demonstration changed, one line a step, so a step is seen in its task."""
+def demonstration_changes(states: Sequence[State], index: int = 0, window: int = 0) -> str:
+    """What the steps around step `index` changed, one line a step, so a step is seen in its task.
+
+    `window` steps on each side, or every step when it is 0: the whole list in every request
+    would make labelling a demonstration cost the square of its length.
+    """
     if len(states) < 2:
         return ""
-    lines = [f"Step {i}: {_one_line(states[i - 1], states[i])}" for i in range(1, len(states))]
-    return "\nWhat each step of the whole demonstration changed, for context:\n" + "\n".join(lines) + "\n"
+    steps = len(states) - 1
+    first, last = (1, steps) if window == 0 or index == 0 else (max(1, index - window), min(steps, index + window))
+    lines = [f"Step {i}: {_one_line(states[i - 1], states[i])}" for i in range(first, last + 1)]
+    if (first, last) == (1, steps):
+        heading = "What each step of the whole demonstration changed, for context:"
+    else:
+        heading = f"What steps {first} to {last} of the demonstration's {steps} changed, for context:"
+    return f"\n{heading}\n" + "\n".join(lines) + "\n"
 
 
-def transition_values(request: TransitionRequest, forms: PromptTemplate, context: bool = True) -> dict[str, str]:
+def transition_values(
+    request: TransitionRequest, forms: PromptTemplate, context: bool = True, window: int = 0
+) -> dict[str, str]:
     return {
         "predicates": request.predicates.glossary(),
         "instruction": request.instruction.strip(),
@@ -80,7 +92,7 @@ def transition_values(request: TransitionRequest, forms: PromptTemplate, context
         "before": _state(request.before),
         "after": _state(request.after),
         "difference": difference(request.before, request.after),
-        "demonstration": demonstration_changes(request.demonstration) if context else "",
+        "demonstration": demonstration_changes(request.demonstration, request.index, window) if context else "",
         "feedback": _feedback(forms, request.feedback),
     }
 

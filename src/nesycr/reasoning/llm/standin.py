@@ -132,16 +132,25 @@ def _change_line(line: str) -> tuple[frozenset[Any], frozenset[Any]]:
 
 
 def _demonstration(text: str, index: int, before: State) -> tuple[State, ...]:
-    """Every state of the demonstration, rebuilt from step `index`'s state and each step's changes."""
-    label = "What each step of the whole demonstration changed, for context:"
-    if label not in text:
+    """The states of the steps the prompt shows, rebuilt from step `index`'s state and each step's changes."""
+    found = re.search(
+        r"^What (each step of the whole demonstration|steps \d+ to \d+ of the demonstration's \d+) "
+        r"changed, for context:$",
+        text,
+        re.MULTILINE,
+    )
+    if found is None:
         return ()
-    lines = re.findall(r"^Step \d+: (.*)$", section(text, label), re.MULTILINE)
-    steps = [_change_line(line) for line in lines]
+    steps = {
+        int(number): _change_line(line)
+        for number, line in re.findall(r"^Step (\d+): (.*)$", section(text, found.group(0)), re.MULTILINE)
+    }
     states = [before]
-    for added, removed in reversed(steps[: index - 1]):
+    for step in range(index - 1, min(steps) - 1, -1):
+        added, removed = steps[step]
         states.insert(0, (states[0] - added) | removed)
-    for added, removed in steps[index - 1 :]:
+    for step in range(index, max(steps) + 1):
+        added, removed = steps[step]
         states.append((states[-1] - removed) | added)
     return tuple(states)
 
