@@ -111,7 +111,7 @@ def test_a_label_request_shows_the_steps_around_it_not_the_whole_demonstration()
     assert transition_values(request, forms, window=0)["demonstration"].count("\nStep ") == 20
     edge = transition_values(transition_request(index=1, demonstration=states), forms, window=3)["demonstration"]
     assert "steps 1 to 4 of the demonstration's 20" in edge
-    assert LLMSettings().label_window == 8
+    assert LLMSettings().label_window == 0, "the whole demonstration unless a window is asked for"
 
 
 def test_the_standin_rebuilds_the_shown_steps_states_from_a_window() -> None:

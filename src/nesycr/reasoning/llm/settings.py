@@ -100,9 +100,11 @@ class LLMSettings(BaseModel):
     label_context: bool = True
     """When labelling one step, also show what the steps around it changed (one line each); off
     gives the paper's inputs only (the two states, their difference, the views)."""
-    label_window: int = Field(8, ge=0)
+    label_window: int = Field(0, ge=0)
     """How many steps before and after the labelled one that context shows; 0 shows every step.
-    Every step in every request makes labelling cost grow with the square of the demonstration."""
+    Every step in every request makes labelling cost grow with the square of the demonstration;
+    a window of 8 cut the label stage's input tokens by 30%, but the stand-in then lost one of
+    30 scenarios (BENCHMARKS.md), so the whole demonstration stays the default."""
     max_answer_chars: int = Field(200_000, gt=0)
     max_rpm: float | None = Field(None, gt=0)
     """Requests per minute the whole run may send (every thread and process sharing `rate_file`)."""
