@@ -71,9 +71,10 @@ def test_nesycr_adapts_through_the_vlm_reasoner_as_the_offline_one_does(mode: st
     assert rollout(TARGET, spec.procedure, spec.goal).success
     assert "get_obj_bbox" in program.source
     stages = [stage_of(b) for b in fake.bodies]
-    assert stages == ["label_transition"] * 4 + ["propose_goal", "propose_patch", "write_code"]
+    # the four steps go in one label request (label_batch 8)
+    assert stages == ["label_transition", "propose_goal", "propose_patch", "write_code"]
     usage = reasoner.usage()
-    assert usage["label_transition"].calls == 4 and usage["propose_patch"].calls == 1
+    assert usage["label_transition"].calls == 1 and usage["propose_patch"].calls == 1
 
 
 def test_a_recorded_run_replays_with_the_server_stopped(tmp_path: Path) -> None:

@@ -169,6 +169,11 @@ class _Labeller:
             for image in self.images[frame]
         )
 
+    def _state_views(self, keyframes: Sequence[int]) -> tuple[tuple[Image, ...], ...]:
+        if not keyframes or len(self.images) <= max(keyframes):
+            return ()
+        return tuple(tuple(self.images[frame]) for frame in keyframes)
+
     def label(
         self, t: int, states: Sequence[State], keyframes: Sequence[int], refused: tuple[Operator, ...] = ()
     ) -> Operator:
@@ -191,6 +196,7 @@ class _Labeller:
                 images=views,
                 feedback=feedback,
                 demonstration=tuple(states),
+                views=self._state_views(keyframes),
                 refused=refused,
             )
             try:

@@ -43,6 +43,9 @@ class TransitionRequest:
     """Why the previous answer for this transition was refused; empty on the first try."""
     demonstration: tuple[State, ...] = ()
     """Every (change-bearing) state of the demonstration in order, for context; may be empty."""
+    views: tuple[tuple[Image, ...], ...] = ()
+    """Each state of `demonstration`'s views, captioned as recorded, so a reasoner may label
+    several steps in one request; empty when there are none or no demonstration."""
     refused: tuple[Operator, ...] = ()
     """Operators named for this transition before that the code writer could not realise: answer
     with one that the robot's own action brings about (leave out what merely settled or was

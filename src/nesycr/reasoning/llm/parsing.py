@@ -13,7 +13,7 @@ import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from nesycr.errors import AnswerError, SymbolicError
+from nesycr.errors import AnswerError, ParseError, SymbolicError
 from nesycr.reasoning.llm.answer_text import (
     Item,
     Line,
@@ -27,7 +27,14 @@ from nesycr.reasoning.llm.answer_text import (
     strip_fences,
 )
 from nesycr.reasoning.llm.patch_text import patch_from_json, patch_from_text
-from nesycr.reasoning.llm.schemas import CodeAnswer, GoalAnswer, StateAnswer, TransitionAnswer, validate
+from nesycr.reasoning.llm.schemas import (
+    CodeAnswer,
+    GoalAnswer,
+    StateAnswer,
+    TransitionAnswer,
+    TransitionsAnswer,
+    validate,
+)
 from nesycr.reasoning.llm.vocabulary import Vocabulary
 from nesycr.symbolic.atoms import Atom, Condition, Forall, Literal, State, check_name
 from nesycr.symbolic.operators import Operator
@@ -47,6 +54,8 @@ STATE_HEADERS = {
 GOAL_HEADERS = {"rationale": RATIONALE, "goal": ("goal literals", "goal condition", "proposed goal")}
 WORD = re.compile(r"[A-Za-z][A-Za-z0-9]*")
 NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_\-.]*")
+STEP_HEADER = re.compile(r"^[#*\s]*step\s+(\d+)\s*[:.]?[*\s]*$", re.MULTILINE | re.IGNORECASE)
+"""The line that opens one step's label in a text answer for several steps ('Step 12:', '## Step 12')."""
 
 
 def _prepare(answer: str, limit: int) -> str:
@@ -154,12 +163,7 @@ def parse_transition(answer: str, vocabulary: Vocabulary, limit: int = 200_000) 
     """The operator that names one demonstrated transition, or `NoAction` when the answer's action is None."""
     text = _prepare(answer, limit)
     if looks_like_json(text):
-        data = validate(TransitionAnswer, json_object(text))
-        if data.action.strip() == NO_ACTION:
-            return NoAction(data.rationale.strip() or "the answer names no action")
-        pre = _strings(data.preconditions, vocabulary, "preconditions")
-        eff = _strings(data.effects, vocabulary, "effects")
-        return _operator(action_name(data.action), pre, eff, data.rationale)
+        return _json_transition(validate(TransitionAnswer, json_object(text)), vocabulary)
     found = sections(strip_fences(text), TRANSITION_HEADERS)
     said = [line.text.strip().removeprefix("- ").strip() for line in found.get("action", ()) if line.text.strip()]
     if said[:1] == [NO_ACTION]:
@@ -184,6 +188,58 @@ def parse_transition(answer: str, vocabulary: Vocabulary, limit: int = 200_000) 
     eff = _conditions(list_items(found["effects"]), vocabulary, "effects")
     rationale = " ".join(line.text.strip() for line in found.get("rationale", found["preamble"]))
     return _operator(name, pre, eff, rationale)
+
+
+def _json_transition(data: TransitionAnswer, vocabulary: Vocabulary) -> Operator | NoAction:
+    if data.action.strip() == NO_ACTION:
+        return NoAction(data.rationale.strip() or "the answer names no action")
+    pre = _strings(data.preconditions, vocabulary, "preconditions")
+    eff = _strings(data.effects, vocabulary, "effects")
+    return _operator(action_name(data.action), pre, eff, data.rationale)
+
+
+def parse_transitions(
+    answer: str, vocabulary: Vocabulary, steps: Sequence[int], limit: int = 200_000
+) -> tuple[dict[int, Operator | NoAction], dict[int, str]]:
+    """One answer that labels several steps: the steps' labels that read, and the problems of those that don't.
+
+    An answer whose shape is wrong raises `AnswerError`: no 'Step N:' lines, a step labelled twice
+    or missing, or a label for a step not asked about, which most often means the labels are
+    shifted by one, so that every one of them would name the wrong step.
+    """
+    text = _prepare(answer, limit)
+    blocks: list[tuple[int, TransitionAnswer | str]]
+    if looks_like_json(text):
+        blocks = [(label.step, label.single()) for label in validate(TransitionsAnswer, json_object(text)).steps]
+    else:
+        body = strip_fences(text)
+        heads = list(STEP_HEADER.finditer(body))
+        if not heads:
+            raise AnswerError("the answer has no 'Step N:' line; open each step's label with its own line 'Step N:'")
+        ends = [head.start() for head in heads[1:]] + [len(body)]
+        blocks = [(int(head.group(1)), body[head.end() : end]) for head, end in zip(heads, ends, strict=True)]
+    asked = f"steps {steps[0]} to {steps[-1]}, each under its own number"
+    numbers = [step for step, _ in blocks]
+    for step in numbers:
+        if step not in steps:
+            raise AnswerError(f"step {step} was not asked about; label {asked}")
+        if numbers.count(step) > 1:
+            raise AnswerError(f"step {step} is labelled twice; give each step one label")
+    missing = [str(step) for step in steps if step not in numbers]
+    if missing:
+        raise AnswerError(f"no label for step {', '.join(missing)}; label {asked}")
+    labels: dict[int, Operator | NoAction] = {}
+    problems: dict[int, str] = {}
+    for step, block in blocks:
+        try:
+            labels[step] = (
+                parse_transition(block, vocabulary, limit)
+                if isinstance(block, str)
+                else _json_transition(block, vocabulary)
+            )
+        except (AnswerError, ParseError, SymbolicError) as exc:
+            problems[step] = str(exc)
+    return labels, problems
 
 
 # ---------------------------------------------------------------- translate_observation

@@ -27,6 +27,7 @@ from nesycr.reasoning.llm.parsing import (
     parse_patch,
     parse_state,
     parse_transition,
+    parse_transitions,
 )
 from nesycr.reasoning.llm.prompts import COMMON, PromptBook
 from nesycr.reasoning.llm.request import ChatReply, Message, text_message, transcript, user_message
@@ -38,6 +39,7 @@ from nesycr.reasoning.llm.schemas import (
     StateAnswer,
     TextAnswer,
     TransitionAnswer,
+    TransitionsAnswer,
     field_guide,
     strict_schema,
     validate,
@@ -60,7 +62,7 @@ from nesycr.symbolic.operators import Operator
 from nesycr.symbolic.patch import Patch
 
 T = TypeVar("T")
-LITERAL_ANSWERS = (TransitionAnswer, StateAnswer, GoalAnswer)
+LITERAL_ANSWERS = (TransitionAnswer, TransitionsAnswer, StateAnswer, GoalAnswer)
 ANSWER_PROBLEMS = (AnswerError, ParseError, SymbolicError)
 ECHO_LIMIT = 8000
 """How much of a refused answer is repeated back to the model on a re-ask."""
@@ -95,6 +97,8 @@ class LLMReasoner:
         self.prompts = PromptBook()
         self._usage: dict[str, StageUsage] = {stage: StageUsage() for stage in STAGES}
         self._records: list[CallRecord] = []
+        self._labels: dict[tuple[object, ...], Operator | NoAction] = {}
+        """Labels a batch answered ahead of the world model's asking for them, by step."""
 
     @property
     def reads_images(self) -> bool:
@@ -104,12 +108,31 @@ class LLMReasoner:
     # ------------------------------------------------------------ the protocol
 
     def label_transition(self, request: TransitionRequest) -> Operator:
-        """The step's operator; `NoRobotAction` when the model says the robot did not cause its changes."""
+        """The step's operator; `NoRobotAction` when the model says the robot did not cause its changes.
+
+        A first ask labels `label_batch` steps in one request and keeps the later steps' labels
+        for when the world model asks for them; a re-ask (with a verdict or a refusal) is one step's.
+        """
+        first_ask = not request.feedback.strip() and not request.refused
+        answer = self._labels.pop(_label_key(request, request.before, request.after), None) if first_ask else None
+        steps = stages.label_steps(request, self.settings.label_batch)
+        if answer is None and len(steps) > 1:
+            labels = self._label_steps(request, steps)
+            answer = labels.pop(request.index)
+            demo = request.demonstration
+            self._labels.update({_label_key(request, demo[k - 1], demo[k]): label for k, label in labels.items()})
+        elif answer is None:
+            answer = self._label_step(request)
+        if isinstance(answer, NoAction):
+            raise NoRobotAction(answer.reason)
+        return answer
+
+    def _label_step(self, request: TransitionRequest) -> Operator | NoAction:
         vocabulary = Vocabulary.of(request.predicates, request.objects)
         values = stages.transition_values(
             request, self.prompts[COMMON], self.settings.label_context, self.settings.label_window
         )
-        answer = self._run(
+        return self._run(
             "label_transition",
             "label_transition",
             TransitionAnswer,
@@ -117,9 +140,22 @@ class LLMReasoner:
             request.images,
             lambda text: parse_transition(text, vocabulary, self.settings.max_answer_chars),
         )
-        if isinstance(answer, NoAction):
-            raise NoRobotAction(answer.reason)
-        return answer
+
+    def _label_steps(self, request: TransitionRequest, steps: tuple[int, ...]) -> dict[int, Operator | NoAction]:
+        vocabulary = Vocabulary.of(request.predicates, request.objects)
+        limit = self.settings.max_answer_chars
+        values = stages.transitions_values(
+            request, steps, self.prompts[COMMON], self.settings.label_context, self.settings.label_window
+        )
+        return self._run(
+            "label_transition",
+            "label_transition",
+            TransitionsAnswer,
+            values,
+            stages.batch_images(request, steps),
+            lambda text: _first_readable(steps[0], parse_transitions(text, vocabulary, steps, limit)),
+            forms=("user batch", "text answer batch"),
+        )
 
     def translate_observation(self, request: ObservationRequest) -> State:
         mode = self.settings.reference_states
@@ -207,16 +243,16 @@ class LLMReasoner:
 
     # ------------------------------------------------------------ the stage loop
 
-    def _system(self, prompt: str, model: type[Answer], mode: OutputMode) -> str:
+    def _system(self, prompt: str, model: type[Answer], mode: OutputMode, text_form: str = "text answer") -> str:
         template = self.prompts[prompt]
         if mode is OutputMode.TEXT:
-            return template.render("system", {}) + "\n\n" + template.render("text answer", {})
+            return template.render("system", {}) + "\n\n" + template.render(text_form, {})
         forms = self.prompts[COMMON]
         # only answers made of literals are told how to write one
         note = forms.render("literal strings", {}) if model in LITERAL_ANSWERS else ""
         form = forms.render("json answer", {"fields": field_guide(model), "literal_note": note}).strip()
         if model is TextAnswer:
-            form = template.render("text answer", {}) + "\n\n" + form
+            form = template.render(text_form, {}) + "\n\n" + form
         return template.render("system", {}) + "\n\n" + form
 
     def _run(
@@ -227,8 +263,11 @@ class LLMReasoner:
         values: Mapping[str, str],
         images: Sequence[Image],
         parse: Callable[[str], T],
+        forms: tuple[str, str] = ("user", "text answer"),
     ) -> T:
-        user = self.prompts[prompt].render("user", values)
+        """Ask until an answer parses; `forms` names the prompt file's user section and text-answer form."""
+        user_form, text_form = forms
+        user = self.prompts[prompt].render(user_form, values)
         sent_images = tuple(images) if self.settings.images else ()
         schema = strict_schema(model)
         turns: list[Message] = []
@@ -237,7 +276,7 @@ class LLMReasoner:
             base = (user_message(user, sent_images), *turns)
 
             def render(mode: OutputMode, base: tuple[Message, ...] = base) -> tuple[Message, ...]:
-                return (text_message("system", self._system(prompt, model, mode)), *base)
+                return (text_message("system", self._system(prompt, model, mode, text_form)), *base)
 
             try:
                 reply = self.endpoint.ask(stage, render, schema)
@@ -294,6 +333,23 @@ class LLMReasoner:
 
     def _add(self, stage: str, usage: StageUsage) -> None:
         self._usage[stage] = self._usage.get(stage, StageUsage()) + usage
+
+
+def _first_readable(
+    first: int, read: tuple[dict[int, Operator | NoAction], dict[int, str]]
+) -> dict[int, Operator | NoAction]:
+    """The labels of a batch whose first step reads; a later step that does not read is asked
+    again when its turn comes, on its own or at the head of the next batch."""
+    labels, problems = read
+    if first in problems:
+        listed = "; ".join(f"step {step}: {problem}" for step, problem in sorted(problems.items()))
+        raise AnswerError(listed)
+    return labels
+
+
+def _label_key(request: TransitionRequest, before: State, after: State) -> tuple[object, ...]:
+    """A step by what it is, not its number: the world model renumbers steps when it joins one to a neighbour."""
+    return (request.instruction, request.objects, before, after)
 
 
 def _echo(text: str) -> str:

@@ -30,6 +30,30 @@ class TransitionAnswer(Answer):
     effects: list[str] = Field(description="Each effect literal, one string each; empty only for action 'None'.")
 
 
+_LABEL_FIELDS = TransitionAnswer.model_fields
+
+
+class StepLabel(Answer):
+    """One step's label within an answer for several steps: a `TransitionAnswer` with its step number."""
+
+    step: int = Field(description="The number of the step this label is for.")
+    action: str = Field(description=_LABEL_FIELDS["action"].description)
+    preconditions: list[str] = Field(description=_LABEL_FIELDS["preconditions"].description)
+    effects: list[str] = Field(description=_LABEL_FIELDS["effects"].description)
+
+    def single(self) -> TransitionAnswer:
+        return TransitionAnswer(
+            rationale=self.rationale, action=self.action, preconditions=self.preconditions, effects=self.effects
+        )
+
+
+class TransitionsAnswer(Answer):
+    steps: list[StepLabel] = Field(
+        description="One label per step asked about, in step order, each an object with the fields "
+        "step, rationale, action, preconditions and effects as for a single step."
+    )
+
+
 class StateAnswer(Answer):
     atoms: list[str] = Field(description="Every ground atom that holds, one string each, e.g. '(OnTopOf a b)'.")
 
@@ -56,18 +80,24 @@ class TextAnswer(Answer):
     answer: str = Field(description="The whole answer, written in the form the instructions above give for it.")
 
 
-def strict_schema(model: type[Answer]) -> dict[str, Any]:
+SCALARS: dict[Any, str] = {bool: "boolean", str: "string", int: "integer"}
+
+
+def _kind(annotation: Any) -> dict[str, Any]:
+    if annotation in SCALARS:
+        return {"type": SCALARS[annotation]}
+    (item,) = getattr(annotation, "__args__", (str,))
+    if isinstance(item, type) and issubclass(item, BaseModel):
+        return {"type": "array", "items": strict_schema(item)}
+    return {"type": "array", "items": _kind(item)}
+
+
+def strict_schema(model: type[BaseModel]) -> dict[str, Any]:
     """The schema OpenAI's strict structured output takes: every field required, nothing extra."""
-    properties: dict[str, Any] = {}
-    for name, info in model.model_fields.items():
-        annotation = info.annotation
-        if annotation is bool:
-            kind: dict[str, Any] = {"type": "boolean"}
-        elif annotation is str:
-            kind = {"type": "string"}
-        else:
-            kind = {"type": "array", "items": {"type": "string"}}
-        properties[name] = {**kind, "description": info.description or ""}
+    properties: dict[str, Any] = {
+        name: {**_kind(info.annotation), "description": info.description or ""}
+        for name, info in model.model_fields.items()
+    }
     return {
         "type": "object",
         "properties": properties,

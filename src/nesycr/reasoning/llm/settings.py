@@ -60,6 +60,7 @@ ENVIRONMENT: Mapping[str, str] = {
     "max_tpm": "NESYCR_LLM_MAX_TPM",
     "rate_file": "NESYCR_LLM_RATE_FILE",
     "images": "NESYCR_LLM_IMAGES",
+    "label_batch": "NESYCR_LLM_LABEL_BATCH",
 }
 """Environment variable for each setting; `OPENAI_BASE_URL` is read too when no base URL is set."""
 
@@ -105,6 +106,10 @@ class LLMSettings(BaseModel):
     Every step in every request makes labelling cost grow with the square of the demonstration;
     a window of 8 cut the label stage's input tokens by 30%, but the stand-in then lost one of
     30 scenarios (BENCHMARKS.md), so the whole demonstration stays the default."""
+    label_batch: int = Field(8, ge=1)
+    """Consecutive steps labelled in one request: the instructions, predicates and demonstration
+    are sent once for all of them. 1 asks one step a request, as the paper does; a re-ask with
+    the symbolic check's verdict is always one step's."""
     max_answer_chars: int = Field(200_000, gt=0)
     max_rpm: float | None = Field(None, gt=0)
     """Requests per minute the whole run may send (every thread and process sharing `rate_file`)."""

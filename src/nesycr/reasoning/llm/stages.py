@@ -14,6 +14,7 @@ from nesycr.reasoning.llm.prompts import PromptTemplate
 from nesycr.reasoning.protocol import (
     CodeRequest,
     GoalRequest,
+    Image,
     ObservationRequest,
     PatchRequest,
     TransitionRequest,
@@ -63,8 +64,8 @@ def _one_line(before: State, after: State) -> str:
     return "; ".join(changes) or "(no atom changed)"
 
 
-def demonstration_changes(states: Sequence[State], index: int = 0, window: int = 0) -> str:
-    """What the steps around step `index` changed, one line a step, so a step is seen in its task.
+def demonstration_changes(states: Sequence[State], index: int = 0, window: int = 0, until: int = 0) -> str:
+    """What the steps around steps `index` to `until` changed, one line a step, so a step is seen in its task.
 
     `window` steps on each side, or every step when it is 0: the whole list in every request
     would make labelling a demonstration cost the square of its length.
@@ -72,7 +73,8 @@ def demonstration_changes(states: Sequence[State], index: int = 0, window: int =
     if len(states) < 2:
         return ""
     steps = len(states) - 1
-    first, last = (1, steps) if window == 0 or index == 0 else (max(1, index - window), min(steps, index + window))
+    until = max(index, until)
+    first, last = (1, steps) if window == 0 or index == 0 else (max(1, index - window), min(steps, until + window))
     lines = [f"Step {i}: {_one_line(states[i - 1], states[i])}" for i in range(first, last + 1)]
     if (first, last) == (1, steps):
         heading = "What each step of the whole demonstration changed, for context:"
@@ -93,6 +95,62 @@ def transition_values(
         "after": _state(request.after),
         "difference": difference(request.before, request.after),
         "demonstration": demonstration_changes(request.demonstration, request.index, window) if context else "",
+        "feedback": _feedback(forms, request.feedback),
+    }
+
+
+def label_steps(request: TransitionRequest, batch: int) -> tuple[int, ...]:
+    """The steps one label request asks about: `batch` from the request's own, where the request
+    carries the demonstration it is a step of, has no verdict to answer and nothing refused."""
+    demo = request.demonstration
+    steps = len(demo) - 1
+    alone = (request.index,)
+    if batch < 2 or request.feedback.strip() or request.refused or not 1 <= request.index <= steps:
+        return alone
+    if (demo[request.index - 1], demo[request.index]) != (request.before, request.after):
+        return alone
+    return tuple(range(request.index, min(steps, request.index + batch - 1) + 1))
+
+
+def _state_caption(state: int, first: int, last: int) -> str:
+    if state == first - 1:
+        return f"before step {first}"
+    if state == last:
+        return f"after step {last}"
+    return f"after step {state}, before step {state + 1}"
+
+
+def batch_images(request: TransitionRequest, steps: Sequence[int]) -> tuple[Image, ...]:
+    """The views of the states around the asked steps, each captioned with the steps it lies between."""
+    first, last = steps[0], steps[-1]
+    if len(request.views) < len(request.demonstration):
+        return ()
+    return tuple(
+        Image(f"{_state_caption(state, first, last)} ({image.caption} of the recording)", image.png)
+        for state in range(first - 1, last + 1)
+        for image in request.views[state]
+    )
+
+
+def transitions_values(
+    request: TransitionRequest, steps: Sequence[int], forms: PromptTemplate, context: bool = True, window: int = 0
+) -> dict[str, str]:
+    demo = request.demonstration
+    first, last = steps[0], steps[-1]
+    asked = "\n".join(
+        f"\nStep {step}, state before it:\n{_state(demo[step - 1])}\n\nWhat step {step} changed:\n"
+        + difference(demo[step - 1], demo[step])
+        for step in steps
+    )
+    return {
+        "predicates": request.predicates.glossary(),
+        "instruction": request.instruction.strip(),
+        "objects": _objects(request.objects),
+        "first": str(first),
+        "last": str(last),
+        "asked": asked,
+        "after": _state(demo[last]),
+        "demonstration": demonstration_changes(demo, first, window, last) if context else "",
         "feedback": _feedback(forms, request.feedback),
     }
 

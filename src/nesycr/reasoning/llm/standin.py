@@ -158,7 +158,7 @@ def _demonstration(text: str, index: int, before: State) -> tuple[State, ...]:
 def _kinds(text: str, plan: tuple[Operator, ...]) -> tuple[Operator, ...]:
     """The demonstrated kinds: a block in full, or a name alone for the plan's block of that name."""
     by_name = {op.name: op for op in plan}
-    kinds = []
+    kinds: list[Operator] = []
     for block in text.split("\n\n"):
         block = block.strip()
         if block == "None" or not block:
@@ -209,6 +209,9 @@ def answer(body: Mapping[str, Any]) -> str:
 
 
 def _label(offline: Any, user: str, as_json: bool) -> str:
+    batch = re.search(r"^Label steps (\d+) to (\d+) of the demonstration", user, re.MULTILINE)
+    if batch is not None:
+        return _label_batch(offline, user, as_json, range(int(batch.group(1)), int(batch.group(2)) + 1))
     before = _state(section(user, "State before the action:"))
     after = _state(section(user, "State after the action:"))
     step = re.search(r"^Step (\d+) of the demonstration", user, re.MULTILINE)
@@ -228,18 +231,51 @@ def _label(offline: Any, user: str, as_json: bool) -> str:
             refused=refused,
         )
     )
-    rationale = f"The atoms that changed show {op.name}."
+    return json.dumps(_label_fields(op)) if as_json else _label_text(_label_fields(op))
+
+
+def _label_fields(op: Operator) -> dict[str, Any]:
+    return {
+        "rationale": f"The atoms that changed show {op.name}.",
+        "action": op.name,
+        "preconditions": [str(c) for c in op.preconditions],
+        "effects": [str(e) for e in op.effects],
+    }
+
+
+def _label_text(fields: Mapping[str, Any]) -> str:
+    pre = "\n".join(f"- {c}" for c in fields["preconditions"]) or "- None"
+    eff = "\n".join(f"- {e}" for e in fields["effects"])
+    return f"Rationale:\n{fields['rationale']}\nAction:\n- {fields['action']}\nPreconditions:\n{pre}\nEffects:\n{eff}\n"
+
+
+def _label_batch(offline: Any, user: str, as_json: bool, steps: range) -> str:
+    """Each asked step labelled on its own, as the one-step request would have it; a step the offline
+    reasoner cannot label is answered in words no parser takes, as a model at a loss would."""
+    befores = [_state(section(user, f"Step {step}, state before it:")) for step in steps]
+    afters = [*befores[1:], _state(section(user, f"State after step {steps[-1]}:"))]
+    instruction, objects = _line(user, "Instruction:"), _objects(user)
+    labels: list[dict[str, Any]] = []
+    for step, before, after in zip(steps, befores, afters, strict=True):
+        request = TransitionRequest(
+            step,
+            instruction,
+            objects,
+            DEFAULT_PREDICATES,
+            before,
+            after,
+            demonstration=_demonstration(user, step, before),
+        )
+        try:
+            fields = _label_fields(offline.label_transition(request))
+        except StandInError:
+            raise
+        except NesycrError as exc:
+            fields = {"rationale": f"I cannot label this step: {exc}", "action": "", "preconditions": [], "effects": []}
+        labels.append({"step": step, **fields})
     if as_json:
-        fields = {
-            "rationale": rationale,
-            "action": op.name,
-            "preconditions": [str(c) for c in op.preconditions],
-            "effects": [str(e) for e in op.effects],
-        }
-        return json.dumps(fields)
-    pre = "\n".join(f"- {c}" for c in op.preconditions) or "- None"
-    eff = "\n".join(f"- {e}" for e in op.effects)
-    return f"Rationale:\n{rationale}\nAction:\n- {op.name}\nPreconditions:\n{pre}\nEffects:\n{eff}\n"
+        return json.dumps({"rationale": "Each step on its own.", "steps": labels})
+    return "".join(f"Step {label['step']}:\n" + _label_text(label) for label in labels)
 
 
 def _observe(offline: Any, user: str, as_json: bool) -> str:
