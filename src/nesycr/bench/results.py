@@ -101,20 +101,45 @@ def episode_key(config: str, episode_id: int, seed: int, method: str) -> str:
     return f"{config}/{episode_id}/{seed}/{method}"
 
 
-def read_results(path: Path) -> tuple[list[EpisodeResult], int]:
-    """The complete lines of a results file, and the byte length they span.
+def complete_lines(path: Path) -> tuple[list[tuple[int, bytes]], int]:
+    """The numbered complete, non-blank lines of an append-only file, and the byte length they span.
 
     A final line without its newline is a torn write from a killed run: it is left out and
-    the returned length stops before it. A malformed complete line is an error, not skipped.
+    the returned length stops before it.
     """
     if not path.exists():
         return [], 0
     data = path.read_bytes()
     end = data.rfind(b"\n") + 1
+    lines = [(number, raw) for number, raw in enumerate(data[:end].splitlines(), start=1) if raw.strip()]
+    return lines, end
+
+
+def cut_torn_line(path: Path, end: int) -> None:
+    """Drop what follows the last complete line, so that an append after a crash starts a line of its own."""
+    if path.exists() and path.stat().st_size != end:
+        with path.open("r+b") as fh:
+            fh.truncate(end)
+
+
+def append_line(path: Path, line: bytes) -> None:
+    """One whole line, with a single `write` on a file opened for append, flushed to disk."""
+    fd = os.open(path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
+    try:
+        written = os.write(fd, line)
+        if written != len(line):
+            raise BenchError(f"short write to {path}: {written} of {len(line)} bytes; disk full?")
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def read_results(path: Path) -> tuple[list[EpisodeResult], int]:
+    """The complete lines of a results file, and the byte length they span; a malformed complete
+    line is an error, not skipped."""
+    lines, end = complete_lines(path)
     results: list[EpisodeResult] = []
-    for number, raw in enumerate(data[:end].splitlines(), start=1):
-        if not raw.strip():
-            continue
+    for number, raw in lines:
         try:
             results.append(EpisodeResult.model_validate_json(raw))
         except ValueError as exc:
@@ -132,9 +157,7 @@ class ResultLog:
         self.path = path
         path.parent.mkdir(parents=True, exist_ok=True)
         existing, end = read_results(path)
-        if path.exists() and path.stat().st_size != end:
-            with path.open("r+b") as fh:
-                fh.truncate(end)
+        cut_torn_line(path, end)
         self._keys = {r.key for r in existing}
         self._results = existing
 
@@ -148,15 +171,7 @@ class ResultLog:
     def append(self, result: EpisodeResult) -> None:
         if result.key in self._keys:
             raise BenchError(f"episode {result.key} is already in {self.path}; it is never counted twice")
-        line = (result.model_dump_json() + "\n").encode()
-        fd = os.open(self.path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
-        try:
-            written = os.write(fd, line)
-            if written != len(line):
-                raise BenchError(f"short write to {self.path}: {written} of {len(line)} bytes; disk full?")
-            os.fsync(fd)
-        finally:
-            os.close(fd)
+        append_line(self.path, (result.model_dump_json() + "\n").encode())
         self._keys.add(result.key)
         self._results.append(result)
 

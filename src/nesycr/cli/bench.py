@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 import os
-import re
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -14,20 +13,18 @@ import typer
 from rich.console import Console
 
 from nesycr.bench.defaults import DEFAULT_EPISODE_TIMEOUT
-from nesycr.cli.choices import check_folder, check_reasoner, check_seconds, check_seed, parse_cell, parse_methods
+from nesycr.cli.choices import (
+    check_folder,
+    check_reasoner,
+    check_seconds,
+    check_seed,
+    model_folder,
+    parse_cell,
+    parse_ints,
+    parse_methods,
+    parse_models,
+)
 from nesycr.errors import NesycrError
-
-
-def _ints(text: str, what: str) -> list[int]:
-    try:
-        return [int(x) for x in text.split(",") if x.strip()]
-    except ValueError:
-        raise typer.BadParameter(f"{what} is a comma-separated list of integers, got {text!r}") from None
-
-
-def _folder_name(model: str) -> str:
-    """A model's run folder: its name with anything but letters, digits, '.', '_' and '-' made '_'."""
-    return re.sub(r"[^A-Za-z0-9._-]+", "_", model)
 
 
 @contextmanager
@@ -132,10 +129,10 @@ def bench_command(
     check_seconds(episode_timeout, "--episode-timeout")
     if time_limit is not None:
         check_seconds(time_limit, "--time-limit")
-    seed_list = [check_seed(s, "--seeds") for s in _ints(seeds, "--seeds")]
+    seed_list = [check_seed(s, "--seeds") for s in parse_ints(seeds, "--seeds")]
     if not seed_list:
         raise typer.BadParameter("--seeds names no seed; give at least one, e.g. --seeds 0")
-    wanted = _ints(episodes, "--episodes") if episodes else None
+    wanted = parse_ints(episodes, "--episodes") if episodes else None
     check_folder(out, "--out")
     if demo_dir is not None:
         check_folder(demo_dir, "--demo-dir")
@@ -151,16 +148,14 @@ def bench_command(
         raise typer.BadParameter("--address is the Ray cluster to join: it goes with --executor ray")
     if video not in (Video.OFF, Video.FAILURES):
         raise typer.BadParameter(f"--video {video!r}: give off or failures (`nesycr run` films its one episode)")
-    models = [m.strip() for m in model.split(",") if m.strip()] if model else []
+    models = parse_models(model) if model else []
     if len(models) > 1:
         if reasoner != "llm":
             raise typer.BadParameter("several --model names compare models (Table 11): they need --reasoner llm")
-        if len(set(models)) != len(models):
-            raise typer.BadParameter(f"--model {model!r} names a model twice")
         # Table 11: a run folder per model over the same scenarios and demonstrations, each model its own cache
         console.print(f"{len(models)} models, a run folder each in {out}: {', '.join(models)}")
         for name in models:
-            folder = _folder_name(name)
+            folder = model_folder(name)
             console.rule(name)
             bench_command(
                 **{
@@ -171,7 +166,7 @@ def bench_command(
                     "demo_dir": demo_dir or out / "demos",
                 }
             )
-        console.print(f"compare them: nesycr report {' '.join(str(out / _folder_name(m)) for m in models)}")
+        console.print(f"compare them: nesycr report {' '.join(str(out / model_folder(m)) for m in models)}")
         return
     options: dict[str, str] = {k: v for k, v in (("model", model), ("base_url", base_url)) if v is not None}
     if cache_dir is not None:

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 from pathlib import Path
 
 import typer
@@ -87,3 +88,25 @@ def check_seconds(value: float, option: str) -> float:
     if not math.isfinite(value) or value <= 0:
         raise typer.BadParameter(f"{option} must be a positive number of seconds, got {value}")
     return value
+
+
+def parse_ints(text: str, what: str) -> list[int]:
+    try:
+        return [int(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise typer.BadParameter(f"{what} is a comma-separated list of integers, got {text!r}") from None
+
+
+def model_folder(model: str) -> str:
+    """A model's run folder: its name with anything but letters, digits, '.', '_' and '-' made '_'."""
+    return re.sub(r"[^A-Za-z0-9._-]+", "_", model)
+
+
+def parse_models(text: str) -> list[str]:
+    """`--model a,b`: several models, one result each over the same scenarios (Tables 10 and 11)."""
+    models = [m.strip() for m in text.split(",") if m.strip()]
+    if not models:
+        raise typer.BadParameter("--model names no model; give one, or several comma-separated")
+    if len(set(models)) != len(models):
+        raise typer.BadParameter(f"--model {text!r} names a model twice")
+    return models

@@ -10,6 +10,7 @@ from nesycr.cli import grid as grid_cli
 from nesycr.cli import render as render_cli
 from nesycr.cli import report as report_cli
 from nesycr.cli import run as run_cli
+from nesycr.cli import translate as translate_cli
 
 app = typer.Typer(
     name="nesycr",
@@ -24,6 +25,7 @@ report_cli.register(app)
 collect_cli.register(app)
 render_cli.register(app)
 grid_cli.register(app)
+translate_cli.register(app)
 
 
 def main() -> None:
