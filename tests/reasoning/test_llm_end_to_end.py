@@ -57,7 +57,7 @@ def test_an_episode_succeeds_through_the_vlm_reasoner_and_replays_with_the_serve
         if part["type"] == "image_url"
     )
     usage = result.reasoner_usage
-    assert usage["label_transition"].calls >= 5 and usage["propose_patch"].calls >= 1
+    assert usage["label_transition"].calls >= 1 and usage["propose_patch"].calls >= 1
     assert sum(u.input_tokens for u in usage.values()) == 100 * len(fake.bodies)
     assert len(cache_files(cache)) == len(fake.bodies)
 

@@ -178,6 +178,9 @@ def token_table(runs: Sequence[RunSummary]) -> list[str]:
     rows = 0
     for run in runs:
         n = max(len(run.results), 1)
+        usage = [u for r in run.results for u in r.reasoner_usage.values()]
+        if not any(u.input_tokens or u.output_tokens for u in usage):
+            continue  # the offline reasoner counts calls, not tokens
         stages = sorted({s for r in run.results for s in r.reasoner_usage})
         totals = [0.0, 0.0, 0.0]
         for stage in stages:
