@@ -197,3 +197,13 @@ def test_batch_views_are_the_states_around_the_steps_captioned_with_them() -> No
     ]
     assert [image.png[-1] for image in images] == [1, 2, 3]
     assert stages.batch_images(transition_request(index=2, before=S1, after=S2, demonstration=DEMO), (2, 3)) == ()
+
+
+def test_the_json_form_of_a_batch_names_each_steps_fields() -> None:
+    with running_server() as server:
+        fake = FakeVLM()
+        learn(fake, server, (S0, S1, S2), output_mode="json_object")
+    system = text_of(label_bodies(fake)[0]["messages"][0])
+    assert '- "steps": One label per step asked about' in system
+    for name in ("step", "action", "preconditions", "effects"):
+        assert f'  - "{name}": ' in system

@@ -49,8 +49,7 @@ class StepLabel(Answer):
 
 class TransitionsAnswer(Answer):
     steps: list[StepLabel] = Field(
-        description="One label per step asked about, in step order, each an object with the fields "
-        "step, rationale, action, preconditions and effects as for a single step."
+        description="One label per step asked about, in step order, each an object with these fields:"
     )
 
 
@@ -106,9 +105,15 @@ def strict_schema(model: type[BaseModel]) -> dict[str, Any]:
     }
 
 
-def field_guide(model: type[Answer]) -> str:
-    """One line per field, for the prompt of the JSON forms."""
-    return "\n".join(f'- "{name}": {info.description}' for name, info in model.model_fields.items())
+def field_guide(model: type[BaseModel], indent: str = "") -> str:
+    """One line per field, for the prompt of the JSON forms; a list of objects has its fields below it."""
+    lines = []
+    for name, info in model.model_fields.items():
+        lines.append(f'{indent}- "{name}": {info.description}')
+        (item,) = getattr(info.annotation, "__args__", (None,))
+        if isinstance(item, type) and issubclass(item, BaseModel):
+            lines.append(field_guide(item, indent + "  "))
+    return "\n".join(lines)
 
 
 def validate(model: type[Answer], data: dict[str, Any]) -> Any:
