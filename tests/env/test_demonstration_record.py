@@ -12,7 +12,7 @@ from PIL import Image
 from nesycr.embodiment import Embodiment
 from nesycr.env.config import ScenarioSide, Side, SubtaskConfig
 from nesycr.env.demonstration import RESET_ACTION, load, record_demonstration, save
-from nesycr.env.mujoco.render import IMAGE_SIZE, VIEWS, Renderer
+from nesycr.env.mujoco.render import IMAGE_SIZE, VIEWS
 from nesycr.env.mujoco.scene import build_scenario
 from nesycr.env.mujoco.world import World
 from nesycr.errors import MotionError
@@ -64,8 +64,8 @@ def test_recorded_pick_place_round_trips_with_views(tmp_path: Path) -> None:
 def test_tags_name_every_object_of_a_real_scene_inside_the_image() -> None:
     world = World(build_scenario(_side("put_in_prismatic", Embodiment.SUCTION, obst=2)))
     names = [n for n in world.object_names if n != "floor"]
-    with Renderer(world.model) as renderer:
-        views = renderer.render(world.data, {n: world.aabb(n).mean(axis=0) for n in names})
+    with world.views() as renderer:
+        views = renderer.render(names)
     tagged: set[str] = set()
     for view in views.values():
         for tag in view.tags:

@@ -1,15 +1,17 @@
-"""The renderer on a small hand-built scene: views are not blank, projection hits the object, tags fit."""
+"""The renderer on a small hand-built scene: views are not blank, projection hits the object, tags fit
+and name only what a view shows, off the objects where there is room."""
 
 from __future__ import annotations
 
 import io
+import math
 
 import mujoco
 import numpy as np
 import pytest
 from PIL import Image
 
-from nesycr.env.mujoco.render import IMAGE_SIZE, VIEWS, Renderer, draw_tags, layout_tags, project_points
+from nesycr.env.mujoco.render import IMAGE_SIZE, VIEWS, Renderer, camera_id, draw_tags, layout_tags
 from nesycr.errors import EnvError
 
 CAMERAS = {  # facts §5: position, look-at point, vertical field of view
@@ -30,6 +32,22 @@ def _look_at(position: tuple[float, ...], target: tuple[float, ...]) -> np.ndarr
     return quat
 
 
+def project_points(
+    model: mujoco.MjModel, data: mujoco.MjData, camera: str, points: np.ndarray, width: int, height: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """Pixel (u, v) and depth in front of the camera of world points: MuJoCo cameras look along
+    their local -z with +y up, fovy the vertical field of view."""
+    cam_id = camera_id(model, camera)
+    local = (np.asarray(points, dtype=float).reshape(-1, 3) - data.cam_xpos[cam_id]) @ data.cam_xmat[cam_id].reshape(
+        3, 3
+    )
+    depth = -local[:, 2]
+    focal = (height / 2.0) / math.tan(math.radians(float(model.cam_fovy[cam_id])) / 2.0)
+    u = width / 2.0 + focal * local[:, 0] / depth
+    v = height / 2.0 - focal * local[:, 1] / depth
+    return np.stack([u, v], axis=1), depth
+
+
 def _scene(cube_pos: tuple[float, float, float] = (0.45, 0.1, 0.515)) -> tuple[mujoco.MjModel, mujoco.MjData]:
     spec = mujoco.MjSpec()
     spec.worldbody.add_light(pos=[0.5, 0, 3], dir=[0, 0, -1])
@@ -41,7 +59,9 @@ def _scene(cube_pos: tuple[float, float, float] = (0.45, 0.1, 0.515)) -> tuple[m
         rgba=[0.7, 0.7, 0.7, 1],
     )
     body = spec.worldbody.add_body(name="red_cube", pos=list(cube_pos))
-    body.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.015] * 3, rgba=[1, 0, 0, 1])
+    body.add_geom(name="red_cube", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.015] * 3, rgba=[1, 0, 0, 1])
+    buried = spec.worldbody.add_body(name="buried_cube", pos=[0.6, -0.2, 0.2])  # inside the table
+    buried.add_geom(name="buried_cube", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.015] * 3, rgba=[0, 0, 1, 1])
     for name, (pos, target, fovy) in CAMERAS.items():
         spec.worldbody.add_camera(name=name, pos=list(pos), quat=list(_look_at(pos, target)), fovy=fovy)
     model = spec.compile()
@@ -50,10 +70,17 @@ def _scene(cube_pos: tuple[float, float, float] = (0.45, 0.1, 0.515)) -> tuple[m
     return model, data
 
 
-def _red_centroid(rgb: np.ndarray) -> tuple[float, float]:
+def _objects(model: mujoco.MjModel) -> dict[str, list[int]]:
+    return {name: [model.geom(name).id] for name in ("red_cube", "buried_cube")}
+
+
+def _red(rgb: np.ndarray) -> np.ndarray:
     r, g, b = (rgb[:, :, i].astype(int) for i in range(3))
-    red = (r > 100) & (r > g + 60) & (r > b + 60)
-    rows, cols = np.nonzero(red)
+    return (r > 100) & (r > g + 60) & (r > b + 60)
+
+
+def _red_centroid(rgb: np.ndarray) -> tuple[float, float]:
+    rows, cols = np.nonzero(_red(rgb))
     assert rows.size > 10, "the red cube is not visible"
     return float(cols.mean()), float(rows.mean())
 
@@ -62,7 +89,7 @@ def test_views_show_the_cube_where_projection_says() -> None:
     model, data = _scene()
     centre = (0.45, 0.1, 0.515)
     with Renderer(model) as renderer:
-        views = renderer.render(data, {"red_cube": centre})
+        views = renderer.render(data, _objects(model))
     assert tuple(views) == VIEWS
     for view in views.values():
         assert view.rgb.shape == (IMAGE_SIZE, IMAGE_SIZE, 3)
@@ -70,24 +97,27 @@ def test_views_show_the_cube_where_projection_says() -> None:
         u, v = _red_centroid(view.rgb)
         (pixel,), _ = project_points(model, data, view.view, np.array([centre]), IMAGE_SIZE, IMAGE_SIZE)
         assert abs(pixel[0] - u) < 4.0 and abs(pixel[1] - v) < 4.0, view.view
-        (tag,) = view.tags
+        (tag,) = view.tags  # the buried cube shows in no view: it gets no tag
         left, top, right, bottom = tag.box
         assert 0 <= left < right <= IMAGE_SIZE and 0 <= top < bottom <= IMAGE_SIZE
         assert tag.name == "red_cube"
+        assert _red(view.rgb)[int(tag.anchor[1]), int(tag.anchor[0])], "the tag points at a pixel of its cube"
+        assert not _red(view.rgb)[top:bottom, left:right].any(), f"{view.view}: the label hides the cube"
 
 
 def test_tagged_png_differs_only_around_the_tags() -> None:
     model, data = _scene()
     with Renderer(model, views=("top",)) as renderer:
-        view = renderer.render(data, {"red_cube": (0.45, 0.1, 0.515)})["top"]
+        view = renderer.render(data, _objects(model))["top"]
     plain = np.asarray(Image.open(io.BytesIO(view.png())))
     tagged = np.asarray(Image.open(io.BytesIO(view.tagged_png())))
     np.testing.assert_array_equal(plain, view.rgb)
     changed_rows, changed_cols = np.nonzero(np.any(plain != tagged, axis=2))
     left, top, right, bottom = view.tags[0].box
+    u, v = view.tags[0].anchor  # the label and its leader to the anchor
     assert changed_rows.size > 0
-    assert changed_rows.min() >= top and changed_rows.max() < bottom
-    assert changed_cols.min() >= left and changed_cols.max() < right
+    assert changed_rows.min() >= min(top, v - 1) and changed_rows.max() <= max(bottom - 1, v + 1)
+    assert changed_cols.min() >= min(left, u - 1) and changed_cols.max() <= max(right - 1, u + 1)
 
 
 def test_tags_do_not_overlap_and_stay_inside() -> None:
@@ -97,11 +127,21 @@ def test_tags_do_not_overlap_and_stay_inside() -> None:
     for i, a in enumerate(tags):
         assert a.box[0] >= 0 and a.box[2] <= IMAGE_SIZE and a.box[1] >= 0 and a.box[3] <= IMAGE_SIZE
         for b in tags[i + 1 :]:
-            assert not (
-                a.box[0] < b.box[2] and b.box[0] < a.box[2] and a.box[1] < b.box[3] and b.box[1] < a.box[3]
-            )
+            assert not (a.box[0] < b.box[2] and b.box[0] < a.box[2] and a.box[1] < b.box[3] and b.box[1] < a.box[3])
     drawn = draw_tags(np.full((IMAGE_SIZE, IMAGE_SIZE, 3), 255, np.uint8), tags)
     assert (drawn[:, :, 0] > 200).any() and (drawn.sum(axis=2) == 0).any()
+
+
+def test_a_label_goes_where_it_hides_no_object_when_there_is_room() -> None:
+    occupied = np.zeros((IMAGE_SIZE, IMAGE_SIZE), dtype=bool)
+    occupied[195:240, 150:250] = True  # a wide object just below the anchor, where a label goes first
+    (plain,) = layout_tags({"box": (200.0, 190.0)}, IMAGE_SIZE, IMAGE_SIZE)
+    (placed,) = layout_tags({"box": (200.0, 190.0)}, IMAGE_SIZE, IMAGE_SIZE, occupied)
+    left, top, right, bottom = plain.box
+    assert occupied[top:bottom, left:right].any()
+    left, top, right, bottom = placed.box
+    assert not occupied[top:bottom, left:right].any()
+    assert abs((top + bottom) / 2 - 190) < 50, "and stays near its anchor"
 
 
 def test_missing_camera_is_a_clear_error() -> None:

@@ -9,7 +9,7 @@ Nothing on the benchmark side sees a simulator type.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from enum import StrEnum
 from typing import Protocol
@@ -154,8 +154,8 @@ class Segment:
 class ViewRenderer(Protocol):
     """The three views of a world as it is now, plain and name-tagged; close it when done."""
 
-    def pngs(self, centres: Mapping[str, Sequence[float]]) -> dict[str, bytes]:
-        """`{view: PNG, view_tagged: PNG}` with a tag at each given {name: world point}."""
+    def pngs(self, names: Sequence[str]) -> dict[str, bytes]:
+        """`{view: PNG, view_tagged: PNG}`, with a tag on each named object where a view shows it."""
         ...
 
     def close(self) -> None: ...

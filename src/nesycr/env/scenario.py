@@ -21,7 +21,7 @@ from nesycr.env.mujoco.film import FilmRenderer
 from nesycr.env.mujoco.scene import Scene, build_scenario
 from nesycr.env.mujoco.world import World
 from nesycr.env.observer import observe
-from nesycr.env.stage import FILM_CAMERAS, OVERVIEW, world_centres
+from nesycr.env.stage import FILM_CAMERAS, OVERVIEW, tagged_names
 from nesycr.env.tasks.base import Outcome
 from nesycr.env.tasks.composite import CompositeTracker
 from nesycr.symbolic.atoms import State
@@ -60,7 +60,7 @@ class LiveScenario:
         """`{view: PNG, view_tagged: PNG}` of the world as it is now."""
         views = self.world.views()
         try:
-            return views.pngs(world_centres(self.world))
+            return views.pngs(tagged_names(self.world))
         finally:
             views.close()
 

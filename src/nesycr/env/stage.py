@@ -8,8 +8,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-
 from nesycr.env.interfaces import WorldView
 from nesycr.env.rules import FLOOR_TOP
 
@@ -57,6 +55,6 @@ FILM_CAMERAS: tuple[str, ...] = ("front", OVERVIEW.name)
 """The cameras every film is written from: the reference front view, then the overview."""
 
 
-def world_centres(world: WorldView) -> dict[str, np.ndarray]:
-    """Where each object's tag goes: its AABB centre (the table itself is not tagged)."""
-    return {name: world.aabb(name).mean(axis=0) for name in world.object_names if name != "floor"}
+def tagged_names(world: WorldView) -> tuple[str, ...]:
+    """The objects the tagged views name: every one but the table."""
+    return tuple(name for name in world.object_names if name != "floor")

@@ -21,7 +21,7 @@ from nesycr.env.film import FILM_FPS, Take
 from nesycr.env.interfaces import RobotWorld
 from nesycr.env.observer import observe
 from nesycr.env.scenario import open_scenario
-from nesycr.env.stage import VIEWS
+from nesycr.env.stage import VIEWS, tagged_names
 from nesycr.env.tasks.base import Outcome
 from nesycr.errors import NesycrError
 
@@ -51,8 +51,7 @@ class KeyframeRecorder:
         if self.take is not None:
             self.take.mark()
         if self.renderer is not None and self.frames_dir is not None:
-            centres = {name: state.pos for name, state in objects.items() if name != "floor"}
-            for key, png in self.renderer.pngs(centres).items():
+            for key, png in self.renderer.pngs(tagged_names(world)).items():
                 path = self.frames_dir / frame_path(key, index)
                 path.parent.mkdir(parents=True, exist_ok=True)
                 path.write_bytes(png)

@@ -2,15 +2,15 @@
 
 A VLM reads the demonstration through three fixed cameras (top, front, back; facts §5) and
 a second copy of each view with every object's name written next to it, so it can tie what
-it sees to the names the API and the symbolic state use. Tags are computed from the
-objects' AABB centres projected through the camera, so a test (or a user) can check that
-each tag is where its object is.
+it sees to the names the API and the symbolic state use. Which object shows where comes from
+a segmentation pass of the same camera: an object the view does not show (hidden under a
+lid, behind the arm) gets no tag there, a tag points at a pixel of its object with a short
+leader, and its label goes where it hides the fewest pixels of any tagged object.
 """
 
 from __future__ import annotations
 
 import io
-import math
 import os
 import sys
 from collections.abc import Mapping, Sequence
@@ -26,7 +26,9 @@ from nesycr.errors import EnvError
 
 TAG_FONT_SIZE = 11
 TAG_OFFSET_PX = 10
-"""Tags sit just below the projected centre, so the object itself stays visible."""
+"""A label's first place is just below its anchor, so the object itself stays visible."""
+MIN_VISIBLE_PX = 6
+"""An object that shows fewer pixels than this in a view is hidden there and gets no tag."""
 TAG_TEXT_RGB = (255, 40, 40)
 TAG_BOX_RGB = (0, 0, 0)
 MAX_GEOMS = 10000
@@ -38,7 +40,7 @@ class Tag:
 
     name: str
     anchor: tuple[float, float]
-    """(u, v): column and row of the projected AABB centre, origin at the top-left pixel."""
+    """(u, v): column and row of a pixel of the object, origin at the top-left pixel."""
     box: tuple[int, int, int, int]
     """(left, top, right, bottom) of the black label box, inside the image."""
 
@@ -70,23 +72,33 @@ def _font() -> ImageFont.FreeTypeFont | ImageFont.ImageFont:
 
 
 def draw_tags(rgb: np.ndarray, tags: Sequence[Tag]) -> np.ndarray:
-    """A copy of the image with each tag as coloured text on a black box."""
+    """A copy of the image with each tag as coloured text on a black box, and a leader from the
+    box to its anchor when the box does not hold the anchor."""
     image = Image.fromarray(np.ascontiguousarray(rgb, dtype=np.uint8), mode="RGB")
     draw = ImageDraw.Draw(image)
     font = _font()
     for tag in tags:
         left, top, right, bottom = tag.box
+        u, v = tag.anchor
+        if not (left <= u < right and top <= v < bottom):
+            edge = (min(max(u, left), right - 1), min(max(v, top), bottom - 1))
+            draw.line((edge, (u, v)), fill=TAG_TEXT_RGB, width=1)
+            draw.rectangle((u - 1, v - 1, u + 1, v + 1), fill=TAG_TEXT_RGB)
         draw.rectangle((left, top, right - 1, bottom - 1), fill=TAG_BOX_RGB)
         draw.text((left + 2, top + 1), tag.name, fill=TAG_TEXT_RGB, font=font)
     return np.asarray(image)
 
 
-def layout_tags(anchors: Mapping[str, tuple[float, float]], width: int, height: int) -> tuple[Tag, ...]:
-    """Place one label per anchor inside the image, moving a label up or down past earlier ones.
+def layout_tags(
+    anchors: Mapping[str, tuple[float, float]], width: int, height: int, occupied: np.ndarray | None = None
+) -> tuple[Tag, ...]:
+    """Place one label per anchor inside the image, past earlier labels and, where `occupied`
+    (a height x width mask of object pixels) is given, where it hides the fewest of them.
 
     Anchors outside the image get no tag: a name drawn at the border would point at nothing.
     """
     font = _font()
+    hidden = _box_sums(occupied) if occupied is not None else None
     placed: list[Tag] = []
     for name, (u, v) in anchors.items():
         if not (0.0 <= u < width and 0.0 <= v < height):
@@ -97,9 +109,21 @@ def layout_tags(anchors: Mapping[str, tuple[float, float]], width: int, height: 
         left = round(u - box_w / 2)
         left = min(max(left, 0), width - box_w)
         base_top = round(v + TAG_OFFSET_PX - box_h / 2)
-        box = _free_box(left, base_top, box_w, box_h, (width, height), [t.box for t in placed])
+        box = _free_box(left, base_top, box_w, box_h, (width, height), [t.box for t in placed], hidden)
         placed.append(Tag(name=name, anchor=(float(u), float(v)), box=box))
     return tuple(placed)
+
+
+def _box_sums(mask: np.ndarray) -> np.ndarray:
+    """The summed-area table of a mask, one row and column of zeros first: a box's count in four reads."""
+    table = np.zeros((mask.shape[0] + 1, mask.shape[1] + 1), dtype=np.int64)
+    table[1:, 1:] = np.cumsum(np.cumsum(mask.astype(np.int64), axis=0), axis=1)
+    return table
+
+
+def _hidden(table: np.ndarray, box: tuple[int, int, int, int]) -> int:
+    left, top, right, bottom = box
+    return int(table[bottom, right] - table[top, right] - table[bottom, left] + table[top, left])
 
 
 def _free_box(
@@ -109,8 +133,10 @@ def _free_box(
     box_h: int,
     size: tuple[int, int],
     taken: Sequence[tuple[int, int, int, int]],
+    hidden: np.ndarray | None = None,
 ) -> tuple[int, int, int, int]:
-    """The nearest shift of the box (up to 3 rows and one box width) that overlaps no earlier box.
+    """The nearest shift of the box (up to 3 rows and one box width) that overlaps no earlier box
+    and, with `hidden` (a summed-area table of object pixels), covers the fewest object pixels.
 
     When every shift collides (a crowded corner), the unshifted box is kept: a label on top
     of another is still better than a missing one.
@@ -125,34 +151,16 @@ def _free_box(
         x = min(max(left + dx, 0), width - box_w)
         y = min(max(top + dy, 0), height - box_h)
         candidates.append((x, y, x + box_w, y + box_h))
-    for box in candidates:
-        if not any(_overlap(box, other) for other in taken):
-            return box
-    return candidates[0]
+    free = [box for box in candidates if not any(_overlap(box, other) for other in taken)]
+    if not free:
+        return candidates[0]
+    if hidden is None:
+        return free[0]
+    return min(free, key=lambda box: _hidden(hidden, box))  # the first of the least hiding: nearest
 
 
 def _overlap(a: tuple[int, int, int, int], b: tuple[int, int, int, int]) -> bool:
     return a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]
-
-
-def project_points(
-    model: mujoco.MjModel, data: mujoco.MjData, camera: str, points: np.ndarray, width: int, height: int
-) -> tuple[np.ndarray, np.ndarray]:
-    """Pixel coordinates (u, v) and depth in front of the camera for world points, shape (N, 3).
-
-    MuJoCo cameras look along their local -z with +y up; the vertical field of view is fovy.
-    A point behind the camera gets depth <= 0 and meaningless pixels.
-    """
-    cam_id = camera_id(model, camera)
-    position = data.cam_xpos[cam_id]
-    rotation = data.cam_xmat[cam_id].reshape(3, 3)
-    local = (np.asarray(points, dtype=float).reshape(-1, 3) - position) @ rotation
-    depth = -local[:, 2]
-    focal = (height / 2.0) / math.tan(math.radians(float(model.cam_fovy[cam_id])) / 2.0)
-    safe = np.where(depth > 1e-9, depth, 1e-9)
-    u = width / 2.0 + focal * local[:, 0] / safe
-    v = height / 2.0 - focal * local[:, 1] / safe
-    return np.stack([u, v], axis=1), depth
 
 
 def camera_id(model: mujoco.MjModel, camera: str) -> int:
@@ -230,22 +238,40 @@ class Renderer:
         mujoco.mjr_readPixels(pixels, None, self._rect, self._render_context)
         return np.flipud(pixels).copy()
 
-    def render(self, data: mujoco.MjData, centres: Mapping[str, Sequence[float]]) -> dict[str, RenderedView]:
-        """Each view's image plus tags for the given {name: world point} (AABB centres)."""
-        names = list(centres)
-        points = np.array([list(centres[n]) for n in names], dtype=float).reshape(-1, 3)
+    def geoms(self, data: mujoco.MjData, view: str) -> np.ndarray:
+        """Which geom each pixel of one view shows, shape (size, size), -1 where none (top row first)."""
+        flags = self._scene.flags
+        flags[mujoco.mjtRndFlag.mjRND_SEGMENT] = flags[mujoco.mjtRndFlag.mjRND_IDCOLOR] = True
+        try:
+            ids = self.rgb(data, view).astype(np.int64)
+        finally:
+            flags[mujoco.mjtRndFlag.mjRND_SEGMENT] = flags[mujoco.mjtRndFlag.mjRND_IDCOLOR] = False
+        segment = ids[:, :, 0] + ids[:, :, 1] * 256 + ids[:, :, 2] * 65536
+        # segment k + 1 is the scene's k-th visual geom; keep only those that are model geoms
+        lookup = np.full(max(self._scene.ngeom, int(segment.max())) + 1, -1, dtype=np.int64)
+        for k in range(self._scene.ngeom):
+            shown = self._scene.geoms[k]
+            if shown.objtype == mujoco.mjtObj.mjOBJ_GEOM and shown.segid >= 0:
+                lookup[shown.segid + 1] = shown.objid
+        return lookup[segment]
+
+    def render(self, data: mujoco.MjData, objects: Mapping[str, Sequence[int]]) -> dict[str, RenderedView]:
+        """Each view's image plus a tag for each {name: its geom ids} that the view shows."""
         result: dict[str, RenderedView] = {}
         for view in self._views:
             rgb = self.rgb(data, view)
-            pixels, depth = project_points(self._model, data, view, points, self._size, self._size)
-            anchors = {name: (float(pixels[i, 0]), float(pixels[i, 1])) for i, name in enumerate(names) if depth[i] > 0}
-            result[view] = RenderedView(view=view, rgb=rgb, tags=layout_tags(anchors, self._size, self._size))
+            shown = self.geoms(data, view)
+            masks = {name: np.isin(shown, np.asarray(ids, dtype=np.int64)) for name, ids in objects.items()}
+            anchors = {name: _anchor(mask) for name, mask in masks.items() if mask.sum() >= MIN_VISIBLE_PX}
+            occupied = np.logical_or.reduce(list(masks.values())) if masks else np.zeros(shown.shape, dtype=bool)
+            tags = layout_tags(anchors, self._size, self._size, occupied)
+            result[view] = RenderedView(view=view, rgb=rgb, tags=tags)
         return result
 
-    def pngs(self, data: mujoco.MjData, centres: Mapping[str, Sequence[float]]) -> dict[str, bytes]:
+    def pngs(self, data: mujoco.MjData, objects: Mapping[str, Sequence[int]]) -> dict[str, bytes]:
         """`{view: PNG, view_tagged: PNG}` for every view: the files a keyframe or a scene keeps."""
         out: dict[str, bytes] = {}
-        for view, rendered in self.render(data, centres).items():
+        for view, rendered in self.render(data, objects).items():
             out[view] = rendered.png()
             out[f"{view}_tagged"] = rendered.tagged_png()
         return out
@@ -263,15 +289,26 @@ class Renderer:
         self.close()
 
 
-class WorldViews:
-    """A `Renderer` bound to one world's state: the `ViewRenderer` a `World` hands out."""
+def _anchor(mask: np.ndarray) -> tuple[float, float]:
+    """The object's pixel nearest the centre of its visible pixels (a centre may fall off a ring)."""
+    rows, cols = np.nonzero(mask)
+    nearest = int(np.argmin((rows - rows.mean()) ** 2 + (cols - cols.mean()) ** 2))
+    return float(cols[nearest]), float(rows[nearest])
 
-    def __init__(self, renderer: Renderer, data: mujoco.MjData) -> None:
+
+class WorldViews:
+    """A `Renderer` bound to one world's state and objects: the `ViewRenderer` a `World` hands out."""
+
+    def __init__(self, renderer: Renderer, data: mujoco.MjData, geoms: Mapping[str, Sequence[int]]) -> None:
         self._renderer = renderer
         self._data = data
+        self._geoms = geoms
 
-    def pngs(self, centres: Mapping[str, Sequence[float]]) -> dict[str, bytes]:
-        return self._renderer.pngs(self._data, centres)
+    def render(self, names: Sequence[str]) -> dict[str, RenderedView]:
+        return self._renderer.render(self._data, {name: self._geoms[name] for name in names})
+
+    def pngs(self, names: Sequence[str]) -> dict[str, bytes]:
+        return self._renderer.pngs(self._data, {name: self._geoms[name] for name in names})
 
     def close(self) -> None:
         self._renderer.close()

@@ -237,7 +237,7 @@ class World:
 
     def views(self) -> WorldViews:
         """A renderer of the three views bound to this world's state."""
-        return WorldViews(Renderer(self.model), self.data)
+        return WorldViews(Renderer(self.model), self.data, {name: ids.tolist() for name, ids in self._geoms.items()})
 
     # --- acting ----------------------------------------------------------------------------
 
