@@ -77,6 +77,16 @@ def test_tags_name_every_object_of_a_real_scene_inside_the_image() -> None:
     assert {"bottom_drawer_handle", "top_drawer_handle"} <= tagged
 
 
+def test_the_views_are_evenly_lit_none_washed_out() -> None:
+    """The top view once had 40% of its pixels white, the light of the key, the fill and the headlight summed."""
+    world = World(build_scenario(_side("put_in_prismatic", Embodiment.SUCTION, obst=2)))
+    with world.views() as renderer:
+        views = renderer.render([n for n in world.object_names if n != "floor"])
+    for view in views.values():
+        washed = (view.rgb.min(axis=2) > 245).mean()
+        assert washed < 0.1, f"{view.view}: {washed:.0%} of the pixels are white"
+
+
 def test_suction_recording_uses_vacuum_calls_only() -> None:
     demo = record_demonstration(_side("sweep", Embodiment.SUCTION))
     assert demo.result.success, demo.result

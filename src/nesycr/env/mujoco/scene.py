@@ -89,12 +89,19 @@ def _add_stage(spec: mujoco.MjSpec) -> SceneObject:
     floor = world.add_body(name="floor")
     _add_box(floor, "floor/0", FLOOR_BOX, (0.72, 0.66, 0.56, 1.0))
     _add_box(world, "pedestal", PEDESTAL_BOX, (0.30, 0.30, 0.32, 1.0))
-    world.add_light(
-        name="key", pos=[0.5, 0.0, 3.0], dir=[0.0, 0.0, -1.0], castshadow=True, diffuse=[0.7, 0.7, 0.7]
+    # even light for the three views: an overhead key no brighter than the fills from the front
+    # and the back, and a dim headlight, so the top view is not washed out nor the others dark
+    lights = (
+        ("key", (0.5, 0.0, 3.0), (0.0, 0.0, -1.0), True),
+        ("fill", (1.5, 0.5, 2.0), (-0.5, -0.2, -0.8), False),
+        ("back_fill", (-0.6, 0.0, 1.5), (0.8, 0.0, -0.6), False),
     )
-    world.add_light(
-        name="fill", pos=[1.5, 0.5, 2.0], dir=[-0.5, -0.2, -0.8], castshadow=False, diffuse=[0.3, 0.3, 0.3]
-    )
+    for name, pos, direction, shadow in lights:
+        world.add_light(
+            name=name, pos=list(pos), dir=list(direction), castshadow=shadow, diffuse=[0.3] * 3, specular=[0.05] * 3
+        )
+    spec.visual.headlight.ambient = [0.25] * 3
+    spec.visual.headlight.diffuse = [0.2] * 3
     for cam in CAMERAS:
         world.add_camera(
             name=cam.name,
