@@ -25,6 +25,7 @@ from nesycr.reasoning.protocol import (
     PatchRequest,
     TransitionRequest,
 )
+from nesycr.symbolic.atoms import State
 from nesycr.symbolic.predicates import DEFAULT_PREDICATES
 from nesycr.symbolic.text import parse_literal, parse_operators, parse_state
 
@@ -74,6 +75,22 @@ STACKED = parse_state(
 - (OnTopOf blue_cube red_cube)
 - (OnTopOf red_cube floor)
 - (OnTopOf toy_box floor)"""
+)
+
+
+def atoms(*text: str) -> State:
+    return parse_state("\n".join(f"- {t}" for t in text))
+
+
+# a four-step demonstration: approach, grasp, carry over the box and drop the red cube into it
+S0 = atoms("(FingerGripper)", "(GripperOpen)", "(OnTopOf red_cube floor)", "(OnTopOf toy_box floor)")
+S1 = S0 | atoms("(GripperSurrounding red_cube)")
+S2 = (S1 - atoms("(GripperOpen)", "(GripperSurrounding red_cube)")) | atoms(
+    "(GripperClosed)", "(GripperHolding red_cube)"
+)
+S3 = (S2 - atoms("(OnTopOf red_cube floor)")) | atoms("(OverOf red_cube toy_box)")
+S4 = (S3 - atoms("(OverOf red_cube toy_box)", "(GripperHolding red_cube)", "(GripperClosed)")) | atoms(
+    "(InsideOf red_cube toy_box)", "(GripperOpen)"
 )
 
 

@@ -20,26 +20,22 @@ from nesycr.reasoning.llm.vocabulary import Vocabulary
 from nesycr.reasoning.protocol import Image
 from nesycr.symbolic.atoms import State
 from nesycr.symbolic.predicates import DEFAULT_PREDICATES
-from nesycr.symbolic.text import parse_state
 from tests.reasoning.llm_fake_server import FakeVLM, stage_of, text_of
-from tests.reasoning.llm_testkit import PNG, reasoner_for, running_server, settings_for, transition_request
-
-
-def atoms(*text: str) -> State:
-    return parse_state("\n".join(f"- {t}" for t in text))
-
+from tests.reasoning.llm_testkit import (
+    PNG,
+    S0,
+    S1,
+    S2,
+    S3,
+    S4,
+    reasoner_for,
+    running_server,
+    settings_for,
+    transition_request,
+)
 
 OBJECTS = ("floor", "toy_box", "red_cube")
 INSTRUCTION = "Put the cube blocks into the box."
-S0 = atoms("(FingerGripper)", "(GripperOpen)", "(OnTopOf red_cube floor)", "(OnTopOf toy_box floor)")
-S1 = S0 | atoms("(GripperSurrounding red_cube)")
-S2 = (S1 - atoms("(GripperOpen)", "(GripperSurrounding red_cube)")) | atoms(
-    "(GripperClosed)", "(GripperHolding red_cube)"
-)
-S3 = (S2 - atoms("(OnTopOf red_cube floor)")) | atoms("(OverOf red_cube toy_box)")
-S4 = (S3 - atoms("(OverOf red_cube toy_box)", "(GripperHolding red_cube)", "(GripperClosed)")) | atoms(
-    "(InsideOf red_cube toy_box)", "(GripperOpen)"
-)
 DEMO = (S0, S1, S2, S3, S4)
 
 APPROACH = """Rationale:

@@ -20,26 +20,10 @@ from nesycr.methods.problem import TransferProblem
 from nesycr.methods.synthesis import synthesise
 from nesycr.reasoning.llm.settings import LLMSettings
 from nesycr.reasoning.offline import OfflineReasoner
-from nesycr.symbolic.atoms import State
 from nesycr.symbolic.execution import rollout
-from nesycr.symbolic.text import parse_state
 from tests.reasoning.llm_fake_server import FakeVLM, error, stage_of
-from tests.reasoning.llm_testkit import reasoner_for, running_server, settings_for
+from tests.reasoning.llm_testkit import S0, S1, S2, S3, S4, atoms, reasoner_for, running_server, settings_for
 
-
-def atoms(*text: str) -> State:
-    return parse_state("\n".join(f"- {t}" for t in text))
-
-
-S0 = atoms("(FingerGripper)", "(GripperOpen)", "(OnTopOf red_cube floor)", "(OnTopOf toy_box floor)")
-S1 = S0 | atoms("(GripperSurrounding red_cube)")
-S2 = (S1 - atoms("(GripperOpen)", "(GripperSurrounding red_cube)")) | atoms(
-    "(GripperClosed)", "(GripperHolding red_cube)"
-)
-S3 = (S2 - atoms("(OnTopOf red_cube floor)")) | atoms("(OverOf red_cube toy_box)")
-S4 = (S3 - atoms("(OverOf red_cube toy_box)", "(GripperHolding red_cube)", "(GripperClosed)")) | atoms(
-    "(InsideOf red_cube toy_box)", "(GripperOpen)"
-)
 TARGET = atoms(
     "(FingerGripper)",
     "(GripperOpen)",

@@ -11,7 +11,7 @@ import json
 import os
 from collections.abc import Iterable, Iterator
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, Literal, TypeVar
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
@@ -20,6 +20,7 @@ from nesycr.reasoning.protocol import StageUsage
 
 SubtaskOutcome = Literal["full_success", "partial_success", "fail"]
 SUCCESS_OUTCOMES = frozenset({"full_success", "partial_success"})
+Line = TypeVar("Line", bound=BaseModel)
 
 
 class SubtaskResult(BaseModel):
@@ -134,20 +135,24 @@ def append_line(path: Path, line: bytes) -> None:
         os.close(fd)
 
 
-def read_results(path: Path) -> tuple[list[EpisodeResult], int]:
-    """The complete lines of a results file, and the byte length they span; a malformed complete
-    line is an error, not skipped."""
+def read_lines(path: Path, model: type[Line], what: str) -> tuple[list[Line], int]:
+    """The complete lines of an append-only file as `model`s, and the byte length they span; a
+    malformed complete line is an error, not skipped."""
     lines, end = complete_lines(path)
-    results: list[EpisodeResult] = []
+    read: list[Line] = []
     for number, raw in lines:
         try:
-            results.append(EpisodeResult.model_validate_json(raw))
+            read.append(model.model_validate_json(raw))
         except ValueError as exc:
             raise BenchError(
-                f"{path}:{number}: not an episode result ({exc.__class__.__name__}); "
+                f"{path}:{number}: not {what} ({exc.__class__.__name__}); "
                 "the file was edited or written by another tool: move it away and rerun"
             ) from exc
-    return results, end
+    return read, end
+
+
+def read_results(path: Path) -> tuple[list[EpisodeResult], int]:
+    return read_lines(path, EpisodeResult, "an episode result")
 
 
 class ResultLog:

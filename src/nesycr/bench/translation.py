@@ -16,7 +16,7 @@ from pathlib import Path
 
 from pydantic import BaseModel, ConfigDict
 
-from nesycr.bench.results import append_line, complete_lines, cut_torn_line
+from nesycr.bench.results import append_line, complete_lines, cut_torn_line, read_lines
 from nesycr.bench.stages import images
 from nesycr.env.config import ConfigFile, ScenarioSide, Side
 from nesycr.env.scenario import open_scenario
@@ -169,16 +169,7 @@ def translate_scene(scene: Scene, reasoner: Reasoner, model: str) -> SceneTransl
 
 
 def read_translations(path: Path) -> list[SceneTranslation]:
-    lines, _ = complete_lines(path)
-    found: list[SceneTranslation] = []
-    for number, raw in lines:
-        try:
-            found.append(SceneTranslation.model_validate_json(raw))
-        except ValueError as exc:
-            raise BenchError(
-                f"{path}:{number}: not a scene translation ({exc.__class__.__name__}); move the file away and rerun"
-            ) from exc
-    return found
+    return read_lines(path, SceneTranslation, "a scene translation")[0]
 
 
 def run_translations(
