@@ -13,7 +13,7 @@ from nesycr.bench.translation import OVERALL, Counts, plan_scenes, score
 from nesycr.cli.main import app
 from nesycr.env.config import Side, load_config_file
 from nesycr.env.scenario import open_scenario
-from tests.reasoning.llm_fake_server import FakeVLM, stage_of, text_of
+from tests.reasoning.llm_fake_server import FakeVLM, error, stage_of, text_of
 from tests.reasoning.llm_testkit import cache_files, running_server
 
 
@@ -29,8 +29,9 @@ def test_scores_count_each_family_and_all_atoms_pooled() -> None:
     overall = counts[OVERALL]
     assert overall.precision == pytest.approx(2 / 3) and overall.recall == pytest.approx(2 / 4)
     assert overall.f1 == pytest.approx(2 * (2 / 3) * 0.5 / (2 / 3 + 0.5))
-    assert counts["Open"].precision is None and counts["Open"].recall == 0.0 and counts["Open"].f1 is None
-    assert Counts(extra=2).f1 is None and Counts(extra=1, missed=1).f1 == 0.0
+    # a family the answer never names scores 0, not n/a: precision alone has nothing to count
+    assert counts["Open"].precision is None and counts["Open"].recall == 0.0 and counts["Open"].f1 == 0.0
+    assert Counts(extra=2).f1 == 0.0 and Counts(extra=1, missed=1).f1 == 0.0 and Counts().f1 is None
 
 
 def _answer(atoms: list[str]) -> str:
@@ -75,6 +76,20 @@ def test_translate_scores_two_models_from_the_views_alone_and_resumes(tmp_path: 
         (line,) = [json.loads(x) for x in (out / folder / "translations.jsonl").read_text().splitlines()]
         assert line["observed"] == observed and line["side"] == "source"
         assert cache_files(cache / folder), f"{folder} keeps its own cache"
+
+
+def test_a_failing_server_ends_the_run_and_leaves_the_scene_to_resume(tmp_path: Path) -> None:
+    config = tmp_path / "default.json"
+    config.write_text(json.dumps([DEFAULT_EPISODE]))
+    out = tmp_path / "t"
+    with running_server() as server:
+        FakeVLM().queue(*[lambda body, request: error(401, "Incorrect API key provided")] * 4).install(server)
+        args = ["translate", "--configs", str(config), "--side", "source", "--model", "fake-a"]
+        result = CliRunner().invoke(app, [*args, "--base-url", server.url_for("/v1"), "--out", str(out)])
+    assert result.exit_code != 0
+    assert "401" in " ".join(result.output.split())
+    lines = out / "fake-a" / "translations.jsonl"
+    assert not lines.exists() or not lines.read_text().strip(), "no scene is written down as an empty answer"
 
 
 def test_the_standin_cannot_read_images_and_is_refused_before_any_work(tmp_path: Path) -> None:

@@ -203,3 +203,15 @@ def test_the_json_form_of_a_batch_names_each_steps_fields() -> None:
     assert '- "steps": One label per step asked about' in system
     for name in ("step", "action", "preconditions", "effects"):
         assert f'  - "{name}": ' in system
+
+
+def test_a_batch_that_cannot_be_used_ends_batching_and_the_step_is_asked_alone() -> None:
+    """A batch may fail for what batching itself brings (an answer cut off, too many images):
+    asking the next steps in batches again would pay the failure at every step."""
+    with running_server() as server:
+        fake = FakeVLM().queue(*["I cannot tell."] * 3)
+        model = learn(fake, server, DEMO, max_reasks=2)
+    asked = [first_user(body) for body in label_bodies(fake)]
+    assert ["Label steps 1 to 4" in text for text in asked] == [True] * 3 + [False] * 4
+    assert all(f"Step {k} of the demonstration" in text for k, text in zip(range(1, 5), asked[3:], strict=True))
+    assert [op.name for op in model.operators][:2] == ["ApproachRedCube", "GraspRedCube"]

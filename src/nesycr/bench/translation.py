@@ -5,7 +5,9 @@ builds it, and the simulator observer's state is the reference. The reasoner is 
 reference state, so a VLM answers from the views (plain and name-tagged) and the object list
 only. Atoms are counted per predicate, a family (every OnTopOf atom, every GripperOpen), and
 over all atoms, pooled over the scenes (micro averages), as scene-graph evaluations count them.
-A scene whose translation failed counts as an empty answer: every observed atom missed.
+A scene whose answer never read as a state counts as an empty answer (every observed atom
+missed); a server that fails (a bad key, a wrong model, a refused image) ends the run instead,
+and no line is written for the scene, so `--resume` asks it again.
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ from nesycr.bench.results import append_line, complete_lines, cut_torn_line, rea
 from nesycr.bench.stages import images
 from nesycr.env.config import ConfigFile, ScenarioSide, Side
 from nesycr.env.scenario import open_scenario
-from nesycr.errors import UNRECOVERABLE, BenchError, ReasonerError
+from nesycr.errors import UNRECOVERABLE, BenchError, EndpointError, ReasonerError
 from nesycr.reasoning.protocol import ObservationRequest, Reasoner
 from nesycr.symbolic.atoms import State
 from nesycr.symbolic.predicates import DEFAULT_PREDICATES
@@ -54,10 +56,9 @@ class Counts:
 
     @property
     def f1(self) -> float | None:
-        p, r = self.precision, self.recall
-        if p is None or r is None:
-            return None
-        return 2 * p * r / (p + r) if p + r else 0.0
+        """2PR/(P+R), written so that an answer with no atom of a family that holds scores 0, not n/a."""
+        wrong = self.extra + self.missed
+        return 2 * self.hits / (2 * self.hits + wrong) if self.hits or wrong else None
 
 
 def family(atom: str) -> str:
@@ -117,7 +118,8 @@ class Scene:
 def plan_scenes(
     files: Sequence[ConfigFile], seeds: Sequence[int], sides: Sequence[Side], episodes: Sequence[int] | None = None
 ) -> list[Scene]:
-    """Every chosen side of every chosen episode under every seed, in file and episode order."""
+    """Every chosen side of every chosen episode under every seed, in file and episode order, once each."""
+    seeds, sides = tuple(dict.fromkeys(seeds)), tuple(dict.fromkeys(sides))
     return [
         Scene(file.name, file.scenario(episode.episode_id, side, seed))
         for file in files
@@ -143,7 +145,7 @@ def translate_scene(scene: Scene, reasoner: Reasoner, model: str) -> SceneTransl
     error, predicted = "", State()
     try:
         predicted = reasoner.translate_observation(request)
-    except UNRECOVERABLE:
+    except (*UNRECOVERABLE, EndpointError):
         raise
     except ReasonerError as exc:
         error = f"{type(exc).__name__}: {exc}"
@@ -196,6 +198,7 @@ def run_translations(
             continue
         line = translate_scene(scene, reasoner, model)
         append_line(path, (line.model_dump_json() + "\n").encode())
+        keys.add(line.key)
         done.append(line)
         progress(line)
     return done

@@ -54,7 +54,8 @@ def translate_command(
         wanted = parse_ints(episodes, "--episodes") if episodes else None
         scenes = plan_scenes(files, seed_list, parse_sides(side), wanted)
         if not scenes:
-            raise typer.BadParameter(f"--episodes {episodes} selects no episode of {configs}")
+            what = f"--episodes {episodes} selects no episode of {configs}" if episodes else f"{configs} has no episode"
+            raise typer.BadParameter(what)
         runs = []
         for name in models:
             options = {"model": name, **({"base_url": base_url} if base_url else {})}
@@ -63,6 +64,10 @@ def translate_command(
             if replay:
                 options["cache_mode"] = "replay"
             reasoner = make_reasoner("llm", **options)
+            if not reasoner.reads_images:
+                raise typer.BadParameter(
+                    f"--model {name} is sent no images (NESYCR_LLM_IMAGES=0): Table 10 reads states from the views"
+                )
             console.rule(f"{name}: {len(scenes)} scenes")
 
             def show(line: SceneTranslation, name: str = name) -> None:

@@ -19,6 +19,8 @@ from nesycr.env.stage import FILM_CAMERAS, OVERVIEW
 from nesycr.errors import EnvError
 
 FILM_SAMPLES = 0
+FILM_LIGHT = 0.7
+"""The diffuse light of a film's scene lights together, shared among however many the scene has."""
 """No multisampling for the film frames: it triples the cost of a frame under software OpenGL."""
 
 
@@ -50,7 +52,7 @@ class FilmRenderer:
     def _even_light(model: mujoco.MjModel) -> None:
         """Soft light from the viewer and from above, no hard shadow: every object reads at every pose."""
         model.light_castshadow[:] = 0
-        model.light_diffuse[:] = 0.35
+        model.light_diffuse[:] = FILM_LIGHT / max(model.nlight, 1)
         model.light_specular[:] = 0.05
         model.vis.headlight.ambient[:] = 0.38
         model.vis.headlight.diffuse[:] = 0.42

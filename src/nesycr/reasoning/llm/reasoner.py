@@ -15,7 +15,15 @@ from dataclasses import dataclass
 from types import MappingProxyType
 from typing import TypeVar
 
-from nesycr.errors import AnswerError, NoRobotAction, OperatorRefused, ParseError, ReasonerError, SymbolicError
+from nesycr.errors import (
+    UNRECOVERABLE,
+    AnswerError,
+    NoRobotAction,
+    OperatorRefused,
+    ParseError,
+    ReasonerError,
+    SymbolicError,
+)
 from nesycr.reasoning.llm import stages
 from nesycr.reasoning.llm.answer_text import json_object, looks_like_json
 from nesycr.reasoning.llm.endpoint import Endpoint
@@ -99,6 +107,8 @@ class LLMReasoner:
         self._records: list[CallRecord] = []
         self._labels: dict[tuple[object, ...], Operator | NoAction] = {}
         """Labels a batch answered ahead of the world model's asking for them, by step."""
+        self._batching = True
+        """False once a batch of labels could not be used: every later label request is one step's."""
 
     @property
     def reads_images(self) -> bool:
@@ -110,16 +120,27 @@ class LLMReasoner:
     def label_transition(self, request: TransitionRequest) -> Operator:
         """The step's operator; `NoRobotAction` when the model says the robot did not cause its changes.
 
-        A first ask labels `label_batch` steps in one request and keeps the later steps' labels
-        for when the world model asks for them; a re-ask (with a verdict or a refusal) is one step's.
+        A first ask labels up to `label_batch` steps in one request (up to the first step already
+        labelled) and keeps the later steps' labels for when the world model asks for them; a
+        re-ask (with a verdict or a refusal) is one step's. A batch that cannot be used (cut off,
+        too large for the server, never well formed) ends batching for this reasoner: the step is
+        asked alone at once, and so is every later one.
         """
         first_ask = not request.feedback.strip() and not request.refused
         answer = self._labels.pop(_label_key(request, request.before, request.after), None) if first_ask else None
-        steps = stages.label_steps(request, self.settings.label_batch)
+        demo = request.demonstration
+        steps = stages.label_steps(request, self.settings.label_batch if self._batching else 1)
+        known = [k for k in steps[1:] if _label_key(request, demo[k - 1], demo[k]) in self._labels]
+        steps = steps[: steps.index(known[0])] if known else steps
         if answer is None and len(steps) > 1:
-            labels = self._label_steps(request, steps)
+            try:
+                labels = self._label_steps(request, steps)
+            except UNRECOVERABLE:
+                raise
+            except ReasonerError:
+                self._batching = False
+                labels = {request.index: self._label_step(request)}
             answer = labels.pop(request.index)
-            demo = request.demonstration
             self._labels.update({_label_key(request, demo[k - 1], demo[k]): label for k, label in labels.items()})
         elif answer is None:
             answer = self._label_step(request)
@@ -349,7 +370,7 @@ def _first_readable(
 
 def _label_key(request: TransitionRequest, before: State, after: State) -> tuple[object, ...]:
     """A step by what it is, not its number: the world model renumbers steps when it joins one to a neighbour."""
-    return (request.instruction, request.objects, before, after)
+    return (request.instruction, request.objects, request.predicates, before, after)
 
 
 def _echo(text: str) -> str:

@@ -85,7 +85,10 @@ SCALARS: dict[Any, str] = {bool: "boolean", str: "string", int: "integer"}
 def _kind(annotation: Any) -> dict[str, Any]:
     if annotation in SCALARS:
         return {"type": SCALARS[annotation]}
-    (item,) = getattr(annotation, "__args__", (str,))
+    items = getattr(annotation, "__args__", ())
+    if getattr(annotation, "__origin__", None) is not list or len(items) != 1:
+        raise TypeError(f"an answer field is a bool, str, int, or a list of one of them or of a model: {annotation}")
+    (item,) = items
     if isinstance(item, type) and issubclass(item, BaseModel):
         return {"type": "array", "items": strict_schema(item)}
     return {"type": "array", "items": _kind(item)}
