@@ -127,17 +127,3 @@ def test_handle_is_let_go_beyond_the_leash() -> None:
     assert world.grasped_handle is None
     assert world.events and "released bottom_drawer_handle" in world.events[0].text
     assert world.data.qfrc_applied.max() == 0.0
-
-
-def test_all_boxes_at_once_are_each_objects_own_box_bit_for_bit() -> None:
-    """The checks read boxes through one pass over every geom; a box must not move by one ulp for it."""
-    from nesycr.env.mujoco.bodies import geom_box
-
-    world = World(build_tiny_scene(Embodiment.GRIPPER, cube_xy=(0.4, 0.1)))
-    for _ in range(3):
-        world.step(17)
-        for name in world.object_names:
-            own = geom_box(
-                world.model, world.data, np.array([world.model.geom(g).id for g in world.scene_object(name).geoms])
-            )
-            np.testing.assert_array_equal(world.aabb(name), own)

@@ -15,7 +15,6 @@ from nesycr.env.geometry import quat_of, yaw_matrix
 from nesycr.env.interfaces import ObjectKind, SceneObject
 from nesycr.env.objects import Link, Placed, link_frames
 from nesycr.env.variation import NO_SCALES, PhysicsScales
-from nesycr.errors import EnvError
 
 ROLLING_FRICTION = (1.0, 0.005, 0.02)
 """Round fruits get rolling resistance (and condim 6): with MuJoCo's default (condim 3) a sphere
@@ -103,8 +102,8 @@ def add_to_spec(spec: mujoco.MjSpec, placed: Placed, physics: PhysicsScales = NO
     return tuple(out)
 
 
-def geom_boxes(model: mujoco.MjModel, data: mujoco.MjData, geoms: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Each compiled geom's world AABB from its local box, (low, high) rows; round geoms get their exact extent."""
+def geom_box(model: mujoco.MjModel, data: mujoco.MjData, geoms: np.ndarray) -> np.ndarray:
+    """World AABB of compiled geoms from their local boxes; round geoms get their exact extent."""
     local = model.geom_aabb[geoms]
     rot = data.geom_xmat[geoms].reshape(-1, 3, 3)
     centre = data.geom_xpos[geoms] + np.einsum("gij,gj->gi", rot, local[:, :3])
@@ -115,30 +114,7 @@ def geom_boxes(model: mujoco.MjModel, data: mujoco.MjData, geoms: np.ndarray) ->
     half[sphere] = sizes[sphere, :1]
     ellipsoid = kinds == mujoco.mjtGeom.mjGEOM_ELLIPSOID
     half[ellipsoid] = np.sqrt(np.einsum("gij,gj->gi", rot[ellipsoid] ** 2, sizes[ellipsoid] ** 2))
-    return centre - half, centre + half
-
-
-def geom_box(model: mujoco.MjModel, data: mujoco.MjData, geoms: np.ndarray) -> np.ndarray:
-    """World AABB of a set of compiled geoms, shape (2, 3)."""
-    low, high = geom_boxes(model, data, geoms)
-    return np.stack([low.min(axis=0), high.max(axis=0)])
-
-
-class ObjectBoxes:
-    """Every object's world AABB at once: one pass over all their geoms instead of one per object
-    (the success checks read several objects' boxes every 30 steps), the same numbers per geom."""
-
-    def __init__(self, geoms: dict[str, np.ndarray]) -> None:
-        if any(len(ids) == 0 for ids in geoms.values()):
-            raise EnvError(f"every object needs a geom for its box: {[n for n, ids in geoms.items() if not len(ids)]}")
-        self._names = list(geoms)
-        self._all = np.concatenate([geoms[name] for name in self._names])
-        self._starts = np.cumsum([0, *(len(geoms[name]) for name in self._names[:-1])])
-
-    def boxes(self, model: mujoco.MjModel, data: mujoco.MjData) -> dict[str, np.ndarray]:
-        low, high = geom_boxes(model, data, self._all)
-        lows, highs = np.minimum.reduceat(low, self._starts), np.maximum.reduceat(high, self._starts)
-        return {name: np.stack([lows[i], highs[i]]) for i, name in enumerate(self._names)}
+    return np.stack([(centre - half).min(axis=0), (centre + half).max(axis=0)])
 
 
 FURNITURE_CONTYPE = 4

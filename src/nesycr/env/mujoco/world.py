@@ -21,7 +21,7 @@ from nesycr.env.film import FILM_FPS, Take, frame_interval
 from nesycr.env.geometry import segment_hits_box
 from nesycr.env.interfaces import MotionTiming, SceneObject, Segment
 from nesycr.env.mujoco import motion
-from nesycr.env.mujoco.bodies import FURNITURE_CONTYPE, ObjectBoxes, set_furniture_contacts, weld_frame
+from nesycr.env.mujoco.bodies import FURNITURE_CONTYPE, geom_box, set_furniture_contacts, weld_frame
 from nesycr.env.mujoco.panda import FINGER_RANGE, RobotHandles, robot_handles, weld_name
 from nesycr.env.mujoco.render import Renderer, WorldViews
 from nesycr.env.robot.kinematics import HOME, PandaChain
@@ -108,7 +108,6 @@ class World:
         self._tool_geoms = [g for g in range(self.model.ngeom) if self.model.geom_bodyid[g] in self._tool_bodies]
         self._handle: str | None = None
         self.events: list[WorldEvent] = []
-        self._boxes = ObjectBoxes(self._geoms)
         self._aabb_cache: dict[str, np.ndarray] = {}
         self._aabb_step = -1
         self.data.qpos[self._arm_qpos] = HOME
@@ -137,11 +136,15 @@ class World:
                 from None
 
     def aabb(self, name: str) -> np.ndarray:
-        self.scene_object(name)
         if self._aabb_step != self._step:
-            self._aabb_cache = self._boxes.boxes(self.model, self.data)
+            self._aabb_cache.clear()
             self._aabb_step = self._step
-        return self._aabb_cache[name].copy()
+        cached = self._aabb_cache.get(name)
+        if cached is None:
+            self.scene_object(name)
+            cached = geom_box(self.model, self.data, self._geoms[name])
+            self._aabb_cache[name] = cached
+        return cached.copy()
 
     def linear_speed(self, name: str) -> float:
         body = self.model.body(self.scene_object(name).body).id
