@@ -9,7 +9,8 @@ Usage (from the repository root):
     .venv/bin/python benchmarks/side_by_side.py runs/tokens-before runs/tokens-after
 
 It prints each run's SR over the scenarios both hold, how many scenarios end alike (success
-and every subtask's outcome), those that differ, and, where the runs counted tokens, the mean
+and every subtask's outcome), those that differ, how many result lines are alike in every field
+but the timings (a change meant to leave results as they were), and, where the runs counted tokens, the mean
 calls and input and output tokens per episode of each stage in both, with the ratio B/A.
 """
 
@@ -31,6 +32,15 @@ def _key(result: EpisodeResult) -> Key:
 
 def _outcome(result: EpisodeResult) -> tuple[bool, tuple[tuple[str, str], ...]]:
     return result.success, tuple((s.task, s.outcome) for s in result.subtasks)
+
+
+def _without_timings(result: EpisodeResult) -> dict[str, object]:
+    """Every field of a result line but the seconds, which no two runs share."""
+    data = result.model_dump(mode="json", exclude={"timings"})
+    for usage in data.get("reasoner_usage", {}).values():
+        usage.pop("seconds", None)
+    data.get("adaptation", {}).pop("planner_seconds", None)
+    return data
 
 
 def _stage_means(results: list[EpisodeResult]) -> dict[str, tuple[float, float, float]]:
@@ -66,6 +76,8 @@ def main() -> None:
     print(f"same outcome: {len(shared) - len(differ)}/{len(shared)}")
     for key in differ:
         print(f"  differs: {key[0]} episode {key[1]} seed {key[2]}: A {_outcome(a[key])} / B {_outcome(b[key])}")
+    unlike = [k for k in shared if _without_timings(a[k]) != _without_timings(b[k])]
+    print(f"result lines alike in every field but the timings: {len(shared) - len(unlike)}/{len(shared)}")
     a_means, b_means = _stage_means(a_shared), _stage_means(b_shared)
     stages = sorted(a_means.keys() | b_means.keys())
     if not any(m[1] for m in (*a_means.values(), *b_means.values())):
