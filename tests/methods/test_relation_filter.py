@@ -48,3 +48,17 @@ def test_an_object_above_another_without_contact_must_be_held() -> None:
     over = "(OverOf apple toy_box)"
     steady, changed = steady_relations(_states((over,), (over, "(GripperHolding apple)")))
     assert changed == 1 and atoms(over) & steady[0] == set() and atoms(over) <= steady[1]
+
+
+def test_two_misreadings_in_a_row_inside_a_rest_are_read_as_it_says() -> None:
+    """10% of relations dropped at random misses one relation in two keyframes in a row in about
+    one demonstration in two; read one keyframe at a time, that was the object moving twice."""
+    double = _states((ON,), (ON,), (ON,), (), (), (ON,), (ON,), (ON,))
+    steady, changed = steady_relations(double)
+    assert changed == 2 and all(atoms(ON) <= s for s in steady)
+    dense = _states(*[(ON,) if c == "1" else () for c in "1110101101111"])
+    steady, changed = steady_relations(dense)
+    assert all(atoms(ON) <= s for s in steady)
+    # an apple the lid knocked onto the hinged box and, later, off it again: both changes last
+    knocked = _states(*[()] * 4, *[(ON,)] * 3, *[()] * 4)
+    assert steady_relations(knocked)[1] == 0

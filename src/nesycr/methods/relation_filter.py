@@ -4,14 +4,17 @@ The robot moves an object's relations (`OnTopOf`, `InsideOf`, `OverOf`) by carry
 the steps where it holds the object before or after) or by pushing it (with the open tool
 around it before and after). A change in any other step is something else moving the
 object, or a change in how it is read (a cup over it, a closed tool pushing it), and such a
-change persists. So within a stretch between such steps, a reading that differs from the
-readings on both sides of it was misread and is read as they say; the first keyframe of a
-stretch is judged by the two after it (what an action set down), the very last keyframe of
-the demonstration by the two before it (the scene at rest). A change that lasts two
-keyframes or more is kept: it happened. And an object is above another without contact
+change persists. So within a stretch between such steps, a reading that the keyframes around
+it outvote (two on each side) was misread and is read as they say: one or two misreadings in
+a row inside a rest are overruled (with 10% of the relations dropped at random, a relation is
+missed in two keyframes in a row in about one demonstration in two), and a change that lasts
+three keyframes is kept: it happened. The first keyframe of a stretch is judged by the two
+after it (what an action set down), the very last keyframe of the demonstration by the two
+before it (the scene at rest). And an object is above another without contact
 (`OverOf`) only while the robot holds it: nothing else keeps it up.
 
-On the recorded reference demonstrations (seed 0) this changes no reading; it keeps a
+On the 440 recorded reference demonstrations this changes 2 readings (affo_high episode 1,
+seed 1), and no scenario's outcome; it keeps a
 perturbed scene graph (the paper's Table 12: 10% of the relations removed, or wrong ones
 added) from turning misreadings into operators.
 """
@@ -62,19 +65,28 @@ def steady_relations(states: Sequence[State]) -> tuple[tuple[State, ...], int]:
     return tuple(frozenset(state) for state in fixed), changed
 
 
+WINDOW = 2
+"""Keyframes on each side that judge a reading within a stretch."""
+
+
 def _steadied(values: list[bool], *, at_end: bool) -> list[tuple[int, bool]]:
-    """(position, value) for each reading of one stretch that its neighbours overrule."""
+    """(position, value) for each reading of one stretch that the readings around it overrule.
+
+    A reading is judged by the majority of the keyframes within `WINDOW` of it in its stretch
+    (itself included; a tie keeps it): one or two misreadings in a row inside a rest are
+    overruled, a change that lasts three keyframes is kept. The first keyframe is judged by the
+    two after it, and the last one of a stretch only where the demonstration ends (the scene at
+    rest): before a step that moves an object, it may show what that step's approach did.
+    """
     n = len(values)
-    out: list[tuple[int, bool]] = []
     if n < 3:
-        return out
-    if values[1] == values[2] != values[0]:
-        out.append((0, values[1]))
-    for k in range(1, n - 1):
-        if values[k - 1] == values[k + 1] != values[k]:
-            out.append((k, values[k - 1]))
-    if at_end and values[-2] == values[-3] != values[-1]:
-        out.append((n - 1, values[-2]))
+        return []
+    out: list[tuple[int, bool]] = []
+    for k in range(n if at_end else n - 1):
+        around = values[max(0, k - WINDOW) : k + WINDOW + 1] if 0 < k < n - 1 else values[max(0, k - 2) : k + 3]
+        agree = sum(v == values[k] for v in around)
+        if 2 * agree < len(around):
+            out.append((k, not values[k]))
     return out
 
 
