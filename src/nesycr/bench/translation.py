@@ -18,7 +18,7 @@ from pathlib import Path
 
 from pydantic import BaseModel, ConfigDict
 
-from nesycr.bench.results import append_line, complete_lines, cut_torn_line, read_lines
+from nesycr.bench.results import append_line, cut_torn_line, read_lines
 from nesycr.bench.stages import images
 from nesycr.env.config import ConfigFile, ScenarioSide, Side
 from nesycr.env.scenario import open_scenario
@@ -170,10 +170,6 @@ def translate_scene(scene: Scene, reasoner: Reasoner, model: str) -> SceneTransl
     )
 
 
-def read_translations(path: Path) -> list[SceneTranslation]:
-    return read_lines(path, SceneTranslation, "a scene translation")[0]
-
-
 def run_translations(
     scenes: Sequence[Scene],
     reasoner: Reasoner,
@@ -188,8 +184,8 @@ def run_translations(
     if path.exists() and not resume:
         raise BenchError(f"{path} exists; pass --resume to continue it, or choose another --out")
     folder.mkdir(parents=True, exist_ok=True)
-    done = read_translations(path)
-    cut_torn_line(path, complete_lines(path)[1])
+    done, end = read_lines(path, SceneTranslation, "a scene translation")
+    cut_torn_line(path, end)
     if any(line.model != model for line in done):
         raise BenchError(f"{path} holds another model's translations; give this model its own folder")
     keys = {line.key for line in done}

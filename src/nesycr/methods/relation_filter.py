@@ -83,7 +83,7 @@ def _steadied(values: list[bool], *, at_end: bool) -> list[tuple[int, bool]]:
         return []
     out: list[tuple[int, bool]] = []
     for k in range(n if at_end else n - 1):
-        around = values[max(0, k - WINDOW) : k + WINDOW + 1] if 0 < k < n - 1 else values[max(0, k - 2) : k + 3]
+        around = values[max(0, k - WINDOW) : k + WINDOW + 1]
         agree = sum(v == values[k] for v in around)
         if 2 * agree < len(around):
             out.append((k, not values[k]))

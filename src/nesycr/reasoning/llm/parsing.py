@@ -210,7 +210,7 @@ def parse_transitions(
     text = _prepare(answer, limit)
     blocks: list[tuple[int, TransitionAnswer | str]]
     if looks_like_json(text):
-        blocks = [(label.step, label.single()) for label in validate(TransitionsAnswer, json_object(text)).steps]
+        blocks = [(label.step, label) for label in validate(TransitionsAnswer, json_object(text)).steps]
     else:
         body = strip_fences(text)
         heads = list(STEP_HEADER.finditer(body))

@@ -30,21 +30,10 @@ class TransitionAnswer(Answer):
     effects: list[str] = Field(description="Each effect literal, one string each; empty only for action 'None'.")
 
 
-_LABEL_FIELDS = TransitionAnswer.model_fields
-
-
-class StepLabel(Answer):
+class StepLabel(TransitionAnswer):
     """One step's label within an answer for several steps: a `TransitionAnswer` with its step number."""
 
     step: int = Field(description="The number of the step this label is for.")
-    action: str = Field(description=_LABEL_FIELDS["action"].description)
-    preconditions: list[str] = Field(description=_LABEL_FIELDS["preconditions"].description)
-    effects: list[str] = Field(description=_LABEL_FIELDS["effects"].description)
-
-    def single(self) -> TransitionAnswer:
-        return TransitionAnswer(
-            rationale=self.rationale, action=self.action, preconditions=self.preconditions, effects=self.effects
-        )
 
 
 class TransitionsAnswer(Answer):
