@@ -11,7 +11,7 @@ import numpy as np
 
 from nesycr.embodiment import Embodiment
 from nesycr.env.interfaces import SceneObject
-from nesycr.env.mujoco.bodies import geom_box
+from nesycr.env.mujoco.bodies import GeomBox
 from nesycr.env.mujoco.scene import Scene
 
 
@@ -44,7 +44,7 @@ class SceneView:
         return self._objects[name]
 
     def aabb(self, name: str) -> np.ndarray:
-        return geom_box(self.model, self.data, np.asarray(self._geoms[name]))
+        return GeomBox(self.model, np.asarray(self._geoms[name]))(self.data)
 
     def linear_speed(self, name: str) -> float:
         vel = np.empty(6)

@@ -102,19 +102,34 @@ def add_to_spec(spec: mujoco.MjSpec, placed: Placed, physics: PhysicsScales = NO
     return tuple(out)
 
 
-def geom_box(model: mujoco.MjModel, data: mujoco.MjData, geoms: np.ndarray) -> np.ndarray:
-    """World AABB of compiled geoms from their local boxes; round geoms get their exact extent."""
-    local = model.geom_aabb[geoms]
-    rot = data.geom_xmat[geoms].reshape(-1, 3, 3)
-    centre = data.geom_xpos[geoms] + np.einsum("gij,gj->gi", rot, local[:, :3])
-    half = np.einsum("gij,gj->gi", np.abs(rot), local[:, 3:])
-    # Round geoms have exact boxes: a turned sphere's rotated local box would grow up to sqrt(3) times.
-    kinds, sizes = model.geom_type[geoms], model.geom_size[geoms]
-    sphere = kinds == mujoco.mjtGeom.mjGEOM_SPHERE
-    half[sphere] = sizes[sphere, :1]
-    ellipsoid = kinds == mujoco.mjtGeom.mjGEOM_ELLIPSOID
-    half[ellipsoid] = np.sqrt(np.einsum("gij,gj->gi", rot[ellipsoid] ** 2, sizes[ellipsoid] ** 2))
-    return np.stack([(centre - half).min(axis=0), (centre + half).max(axis=0)])
+class GeomBox:
+    """World AABB of a set of compiled geoms, from their local boxes; round geoms get their exact extent.
+
+    What does not move (local boxes, which geoms are round) is read once: the success checks ask
+    for a box at nearly every physics step.
+    """
+
+    def __init__(self, model: mujoco.MjModel, geoms: np.ndarray) -> None:
+        self._geoms = geoms
+        local = model.geom_aabb[geoms]
+        self._centre = local[:, None, :3].copy()
+        self._half = local[:, None, 3:].copy()
+        kinds, sizes = model.geom_type[geoms], model.geom_size[geoms]
+        # A turned sphere's rotated local box would grow up to sqrt(3) times: its radius is exact.
+        self._spheres = np.flatnonzero(kinds == mujoco.mjtGeom.mjGEOM_SPHERE)
+        self._radii = sizes[self._spheres, :1].copy()
+        self._ellipsoids = np.flatnonzero(kinds == mujoco.mjtGeom.mjGEOM_ELLIPSOID)
+        self._axes_squared = (sizes[self._ellipsoids] ** 2)[:, None, :]
+
+    def __call__(self, data: mujoco.MjData) -> np.ndarray:
+        rot = data.geom_xmat[self._geoms].reshape(-1, 3, 3)
+        centre = data.geom_xpos[self._geoms] + (rot * self._centre).sum(axis=2)
+        half = (np.abs(rot) * self._half).sum(axis=2)
+        if self._spheres.size:
+            half[self._spheres] = self._radii
+        if self._ellipsoids.size:
+            half[self._ellipsoids] = np.sqrt((rot[self._ellipsoids] ** 2 * self._axes_squared).sum(axis=2))
+        return np.array([(centre - half).min(axis=0), (centre + half).max(axis=0)])
 
 
 FURNITURE_CONTYPE = 4

@@ -21,7 +21,7 @@ from nesycr.env.film import FILM_FPS, Take, frame_interval
 from nesycr.env.geometry import segment_hits_box
 from nesycr.env.interfaces import MotionTiming, SceneObject, Segment
 from nesycr.env.mujoco import motion
-from nesycr.env.mujoco.bodies import FURNITURE_CONTYPE, geom_box, set_furniture_contacts, weld_frame
+from nesycr.env.mujoco.bodies import FURNITURE_CONTYPE, GeomBox, set_furniture_contacts, weld_frame
 from nesycr.env.mujoco.panda import FINGER_RANGE, RobotHandles, robot_handles, weld_name
 from nesycr.env.mujoco.render import Renderer, WorldViews
 from nesycr.env.robot.kinematics import HOME, PandaChain
@@ -86,6 +86,7 @@ class World:
         self._names = tuple(obj.name for obj in scene.objects)
         self._geoms = {obj.name: np.array([self.model.geom(g).id for g in obj.geoms], dtype=int)
                        for obj in scene.objects}
+        self._boxes = {name: GeomBox(self.model, geoms) for name, geoms in self._geoms.items()}
         self._arm_qpos = np.array([self.model.joint(j).qposadr[0] for j in self.robot.arm_joints])
         self._arm_dof = np.array([self.model.joint(j).dofadr[0] for j in self.robot.arm_joints])
         self._arm_act = np.array([self.model.actuator(a).id for a in self.robot.arm_actuators])
@@ -142,7 +143,7 @@ class World:
         cached = self._aabb_cache.get(name)
         if cached is None:
             self.scene_object(name)
-            cached = geom_box(self.model, self.data, self._geoms[name])
+            cached = self._boxes[name](self.data)
             self._aabb_cache[name] = cached
         return cached.copy()
 

@@ -8,7 +8,7 @@ unreachable before anything moves.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -40,6 +40,7 @@ JOINT_LIMITS = np.array(
         [-2.8973, 2.8973],
     ]
 )
+_LOWER, _UPPER = JOINT_LIMITS[:, 0].copy(), JOINT_LIMITS[:, 1].copy()
 VELOCITY_LIMITS = np.array([2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61])
 HOME = np.array([0.0, -math.pi / 4, 0.0, -3 * math.pi / 4, 0.0, math.pi / 2, math.pi / 4])
 
@@ -109,19 +110,25 @@ def approach_direction(pointing_to: str) -> np.ndarray:
 
 def rotation_error(target: np.ndarray, current: np.ndarray) -> np.ndarray:
     """Axis-angle vector rotating `current` onto `target`, in the world frame."""
-    r = target @ current.T
-    axis = np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]])
-    norm = float(np.linalg.norm(axis))
-    angle = math.atan2(norm / 2.0, (np.trace(r) - 1.0) / 2.0)
+    return np.array(_rotation_error(target.ravel().tolist(), current.ravel().tolist()))
+
+
+def _rotation_error(t: Sequence[float], c: Sequence[float]) -> tuple[float, float, float]:
+    """`rotation_error` on row-major rotations as plain floats (the IK's inner loop)."""
+    # r = target @ current.T, element (i, j) = row i of target . row j of current
+    r = [t[i] * c[j] + t[i + 1] * c[j + 1] + t[i + 2] * c[j + 2] for i in (0, 3, 6) for j in (0, 3, 6)]
+    ax, ay, az = r[7] - r[5], r[2] - r[6], r[3] - r[1]
+    norm = math.sqrt(ax * ax + ay * ay + az * az)
+    angle = math.atan2(norm / 2.0, (r[0] + r[4] + r[8] - 1.0) / 2.0)
     if norm > 1e-9:
-        return angle * axis / norm
+        return angle * ax / norm, angle * ay / norm, angle * az / norm
     if angle < 1.0:
-        return np.zeros(3)
-    # A half turn: take the axis from the symmetric part.
-    sym = (r + np.eye(3)) / 2.0
-    col = int(np.argmax(np.diag(sym)))
-    half_turn: np.ndarray = math.pi * sym[:, col] / np.linalg.norm(sym[:, col])
-    return half_turn
+        return 0.0, 0.0, 0.0
+    # A half turn: take the axis from the symmetric part's largest diagonal column.
+    col = max(range(3), key=lambda k: r[4 * k])
+    sx, sy, sz = ((r[3 * i + col] + (1.0 if i == col else 0.0)) / 2.0 for i in range(3))
+    length = math.sqrt(sx * sx + sy * sy + sz * sz)
+    return math.pi * sx / length, math.pi * sy / length, math.pi * sz / length
 
 
 @dataclass(frozen=True)
@@ -137,61 +144,94 @@ class PandaChain:
 
     embodiment: Embodiment
     base_pos: tuple[float, float, float] = (0.0, 0.0, 0.5)
-    _links: tuple[tuple[np.ndarray, np.ndarray], ...] = field(init=False, repr=False, compare=False)
+    _dh: tuple[tuple[float, float, float, float], ...] = field(init=False, repr=False, compare=False)
+    _hand_yaw: tuple[float, float] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "_links", tuple(dh_link_pose(a, d, al) for a, d, al in DH_TABLE))
+        dh = tuple((a, d, math.cos(alpha), math.sin(alpha)) for a, d, alpha in DH_TABLE)
+        object.__setattr__(self, "_dh", dh)
+        object.__setattr__(self, "_hand_yaw", (math.cos(HAND_YAW), math.sin(HAND_YAW)))
 
-    @property
-    def tool_in_flange(self) -> tuple[np.ndarray, np.ndarray]:
-        return np.array([0.0, 0.0, tool_depth_from_flange(self.embodiment)]), rot_z(HAND_YAW)
+    def _frame_floats(self, q: Sequence[float] | np.ndarray) -> list[tuple[float, ...]]:
+        """Each joint frame, the flange and the tool as 12 plain floats (position, row-major rotation).
+
+        Plain floats, not numpy: a 3x3 product in numpy costs more in call overhead than in
+        arithmetic, and the IK evaluates this chain a hundred times per solve.
+        """
+        px, py, pz = self.base_pos
+        r00, r01, r02, r10, r11, r12, r20, r21, r22 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
+        frames = []
+        for (a, d, ca, sa), qi in zip(self._dh, q, strict=True):
+            # offset = RotX(alpha) @ (a, 0, d); turn = RotX(alpha) @ RotZ(q)
+            oy, oz = -sa * d, ca * d
+            px += r00 * a + r01 * oy + r02 * oz
+            py += r10 * a + r11 * oy + r12 * oz
+            pz += r20 * a + r21 * oy + r22 * oz
+            c, s = math.cos(qi), math.sin(qi)
+            t10, t11, t20, t21 = ca * s, ca * c, sa * s, sa * c
+            r00, r01, r02 = r00 * c + r01 * t10 + r02 * t20, -r00 * s + r01 * t11 + r02 * t21, -r01 * sa + r02 * ca
+            r10, r11, r12 = r10 * c + r11 * t10 + r12 * t20, -r10 * s + r11 * t11 + r12 * t21, -r11 * sa + r12 * ca
+            r20, r21, r22 = r20 * c + r21 * t10 + r22 * t20, -r20 * s + r21 * t11 + r22 * t21, -r21 * sa + r22 * ca
+            frames.append((px, py, pz, r00, r01, r02, r10, r11, r12, r20, r21, r22))
+        px, py, pz = px + r02 * FLANGE_D, py + r12 * FLANGE_D, pz + r22 * FLANGE_D
+        frames.append((px, py, pz, r00, r01, r02, r10, r11, r12, r20, r21, r22))
+        depth = tool_depth_from_flange(self.embodiment)
+        # The tool frame is the flange's turned by HAND_YAW about z and moved `depth` along z.
+        c, s = self._hand_yaw
+        frames.append(
+            (
+                px + r02 * depth,
+                py + r12 * depth,
+                pz + r22 * depth,
+                r00 * c + r01 * s, -r00 * s + r01 * c, r02,
+                r10 * c + r11 * s, -r10 * s + r11 * c, r12,
+                r20 * c + r21 * s, -r20 * s + r21 * c, r22,
+            )
+        )
+        return frames
 
     def joint_frames(self, q: Sequence[float] | np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
         """World position and rotation of each joint frame 1..7, then the flange, then the tool."""
-        pos = np.array(self.base_pos, dtype=float)
-        rot = np.eye(3)
-        frames = []
-        for (offset, r0), qi in zip(self._links, q, strict=True):
-            pos = pos + rot @ offset
-            c, s = math.cos(qi), math.sin(qi)
-            # r0 @ rot_z(q), written out: r0 is a rotation about x.
-            turn = np.array(
-                [[c, -s, 0.0], [r0[1, 1] * s, r0[1, 1] * c, r0[1, 2]], [r0[2, 1] * s, r0[2, 1] * c, r0[2, 2]]]
-            )
-            rot = rot @ turn
-            frames.append((pos, rot))
-        pos = pos + rot @ np.array([0.0, 0.0, FLANGE_D])
-        frames.append((pos, rot))
-        t_pos, t_rot = self.tool_in_flange
-        frames.append((pos + rot @ t_pos, rot @ t_rot))
-        return frames
+        return [(np.array(f[:3]), np.array(f[3:]).reshape(3, 3)) for f in self._frame_floats(q)]
 
     def fk(self, q: Sequence[float] | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """World position and rotation of the tool point."""
-        return self.joint_frames(q)[-1]
+        tool = self._frame_floats(q)[-1]
+        return np.array(tool[:3]), np.array(tool[3:]).reshape(3, 3)
+
+    def _tool_and_axes(self, q: Sequence[float] | np.ndarray) -> tuple[tuple[float, ...], list[tuple[float, ...]]]:
+        """The tool frame (12 floats) and the Jacobian's seven columns (linear part, then axis)."""
+        frames = self._frame_floats(q)
+        tool = frames[-1]
+        tx, ty, tz = tool[0], tool[1], tool[2]
+        columns = []
+        for f in frames[:7]:
+            # Joint axis: the frame's z column; linear part: axis x (tool - joint).
+            zx, zy, zz = f[5], f[8], f[11]
+            ax, ay, az = tx - f[0], ty - f[1], tz - f[2]
+            columns.append((zy * az - zz * ay, zz * ax - zx * az, zx * ay - zy * ax, zx, zy, zz))
+        return tool, columns
 
     def jacobian(self, q: Sequence[float] | np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Tool position, rotation and the 6x7 geometric Jacobian (linear rows first)."""
-        frames = self.joint_frames(q)
-        tool_pos, tool_rot = frames[-1]
-        axes = np.array([rot[:, 2] for _, rot in frames[:7]])
-        arms = tool_pos - np.array([pos for pos, _ in frames[:7]])
-        # Cross products written out: numpy's `cross` costs more than the rest of the Jacobian.
-        linear = axes[:, [1, 2, 0]] * arms[:, [2, 0, 1]] - axes[:, [2, 0, 1]] * arms[:, [1, 2, 0]]
-        return tool_pos, tool_rot, np.concatenate([linear, axes], axis=1).T
+        tool, columns = self._tool_and_axes(q)
+        return np.array(tool[:3]), np.array(tool[3:]).reshape(3, 3), np.array(columns).T
 
-    def seeds(self, target_pos: np.ndarray, current: np.ndarray | None) -> list[np.ndarray]:
-        """Deterministic starting points: the current pose, then arm shapes turned toward the target."""
+    def seeds(self, target_pos: np.ndarray, current: np.ndarray | None) -> Iterator[np.ndarray]:
+        """Deterministic starting points: the current pose, then arm shapes turned toward the target.
+
+        Lazy: most solves converge from the current pose, and the other twenty cost as much to build.
+        """
+        if current is not None:
+            yield np.asarray(current, dtype=float)
         azimuth = math.atan2(target_pos[1] - self.base_pos[1], target_pos[0] - self.base_pos[0])
-        out = [] if current is None else [np.asarray(current, dtype=float)]
         for q2, q4 in ((-0.785, -2.356), (0.3, -2.0), (0.6, -1.8), (-0.6, -2.9), (1.0, -1.0)):
             for q7 in (math.pi / 4 - azimuth, math.pi / 4 + azimuth, -3 * math.pi / 4, 5 * math.pi / 4):
                 seed = HOME.copy()
                 seed[0], seed[1], seed[3], seed[6] = azimuth, q2, q4, q7
                 # q6 = q2 - q4 keeps the hand vertical, as in the home pose.
                 seed[5] = q2 - q4
-                out.append(np.clip(seed, JOINT_LIMITS[:, 0], JOINT_LIMITS[:, 1]))
-        return out
+                yield np.clip(seed, _LOWER, _UPPER)
 
     def solve_from(
         self,
@@ -205,21 +245,26 @@ class PandaChain:
         rot_tol: float = 1e-2,
     ) -> IKResult:
         """Damped least squares from one seed, clamping to the joint limits at every step."""
-        q = np.clip(np.asarray(seed, dtype=float), JOINT_LIMITS[:, 0], JOINT_LIMITS[:, 1])
-        eye6 = np.eye(6)
+        q = np.clip(np.asarray(seed, dtype=float), _LOWER, _UPPER)
+        goal_x, goal_y, goal_z = (float(v) for v in target_pos)
+        goal_rot = np.asarray(target_rot, dtype=float).ravel().tolist()
+        damping_eye = damping**2 * np.eye(6)
         pos_err = rot_err = math.inf
         for iteration in range(iterations):
-            pos, rot, jac = self.jacobian(q)
-            err = np.concatenate([target_pos - pos, 0.5 * rotation_error(target_rot, rot)])
-            pos_err = float(np.linalg.norm(err[:3]))
-            rot_err = 2.0 * float(np.linalg.norm(err[3:]))
+            tool, columns = self._tool_and_axes(q)
+            ex, ey, ez = goal_x - tool[0], goal_y - tool[1], goal_z - tool[2]
+            rx, ry, rz = _rotation_error(goal_rot, tool[3:])
+            pos_err = math.sqrt(ex * ex + ey * ey + ez * ez)
+            rot_err = math.sqrt(rx * rx + ry * ry + rz * rz)
             if pos_err < pos_tol and rot_err < rot_tol:
                 break
             if iteration >= 40 and pos_err > 0.02:
                 break  # stuck against a limit or out of reach: the next seed is cheaper
-            step = jac.T @ np.linalg.solve(jac @ jac.T + damping**2 * eye6, err)
-            scale = max(1.0, float(np.max(np.abs(step))) / 0.3)
-            q = np.clip(q + step / scale, JOINT_LIMITS[:, 0], JOINT_LIMITS[:, 1])
+            jac_t = np.array(columns)
+            err = np.array((ex, ey, ez, 0.5 * rx, 0.5 * ry, 0.5 * rz))
+            step = jac_t @ np.linalg.solve(jac_t.T @ jac_t + damping_eye, err)
+            scale = max(1.0, float(np.abs(step).max()) / 0.3)
+            q = np.minimum(np.maximum(q + step / scale, _LOWER), _UPPER)
         return IKResult(q=q, position_error=pos_err, rotation_error=rot_err)
 
     def ik(
