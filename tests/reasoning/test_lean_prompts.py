@@ -8,28 +8,31 @@ The code request carries the target's views and how its lids and drawers move.
 
 from __future__ import annotations
 
+import json
 from dataclasses import replace
 
 import pytest
 
 from nesycr.reasoning.llm import standin
-from nesycr.reasoning.llm.prompts import COMMON
+from nesycr.reasoning.llm.prompts import COMMON, load_prompt
 from nesycr.reasoning.llm.request import image_detail, user_message
 from nesycr.reasoning.llm.settings import LLMSettings
-from nesycr.reasoning.llm.stages import KINDS_LABEL, code_values, patch_values
+from nesycr.reasoning.offline import OfflineReasoner
+from nesycr.reasoning.llm.stages import KINDS_LABEL, UNCHANGED_STATE, code_values, patch_values
 from nesycr.reasoning.protocol import APPLIED, Image, PatchAttempt
 from nesycr.symbolic.patch import Patch
-from nesycr.symbolic.text import format_operator, format_operators
+from nesycr.symbolic.text import format_operator, format_operators, format_state
 from tests.reasoning.llm_testkit import PROCEDURE, code_request, patch_request, png_of_size, reasoner_for
 
 
 def test_a_demonstrated_kind_the_plan_holds_unchanged_is_named_not_repeated() -> None:
     values = patch_values(patch_request())
-    assert values["demonstration"].split("\n\n") == [op.name for op in PROCEDURE]
+    assert values["demonstration"] == "\n".join(op.name for op in PROCEDURE), "names alone, one a line"
     changed = replace(PROCEDURE[1], preconditions=PROCEDURE[1].preconditions[:1])
     request = patch_request(remaining=(changed, *PROCEDURE[2:]))
     kinds = patch_values(request)["demonstration"].split("\n\n")
     assert kinds[0] == PROCEDURE[0].name and kinds[1] == format_operator(PROCEDURE[1]), "the plan's block differs"
+    assert kinds[2] == "\n".join(op.name for op in PROCEDURE[2:])
 
 
 def test_a_name_is_shortened_only_when_every_block_of_that_name_in_the_plan_is_the_demonstrated_one() -> None:
@@ -44,6 +47,17 @@ def test_the_standin_reads_the_named_kinds_back_from_the_plan() -> None:
     assert standin._kinds(standin.section(text, KINDS_LABEL), plan) == PROCEDURE
     with pytest.raises(standin.StandInError, match="named alone"):
         standin._kinds("NoSuchAction", plan)
+
+
+def test_the_state_is_printed_once_when_no_action_has_run_and_the_standin_reads_it_back() -> None:
+    initial = patch_request().state
+    values = patch_values(patch_request(states=(initial,)))
+    assert values["state"] == UNCHANGED_STATE and values["initial_state"] == format_state(initial)
+    user = load_prompt("propose_patch").render("user", {**values, "history": ""})
+    answer = standin._patch(OfflineReasoner(), user, as_json=True)
+    assert json.loads(answer)["replace"], "the stand-in saw the stacked cube in the failing state"
+    after_one = patch_request(executed=PROCEDURE[:1], failing=PROCEDURE[1], remaining=PROCEDURE[2:])
+    assert patch_values(replace(after_one, states=(initial, initial)))["state"] == format_state(initial)
 
 
 def test_applied_proposals_are_summarised_and_only_the_last_refused_one_is_shown_in_full() -> None:

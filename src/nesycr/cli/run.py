@@ -11,8 +11,17 @@ from rich.console import Console
 from rich.syntax import Syntax
 from rich.table import Table
 
-from nesycr.cli.choices import check_folder, check_method, check_reasoner, check_seconds, check_seed, parse_cell
+from nesycr.cli.choices import (
+    OFFLINE_METHODS,
+    check_folder,
+    check_method,
+    check_reasoner,
+    check_seconds,
+    check_seed,
+    parse_cell,
+)
 from nesycr.errors import NesycrError
+from nesycr.methods.registry import method_names
 from nesycr.vocabulary import Cell
 
 
@@ -130,7 +139,10 @@ def run_command(
     ] = None,
     episode: Annotated[int | None, typer.Option(help="episode_id within --config (default: its first).")] = None,
     seed: Annotated[int, typer.Option(help="Scene seed.")] = 0,
-    method: Annotated[str, typer.Option(help="nesycr, no_adaptation or llm_dm.")] = "nesycr",
+    method: Annotated[
+        str,
+        typer.Option(help=f"One of {', '.join(method_names())}; only {', '.join(OFFLINE_METHODS)} run offline."),
+    ] = "nesycr",
     reasoner: Annotated[str, typer.Option(help="offline (default, no network) or llm.")] = "offline",
     model: Annotated[
         str | None,

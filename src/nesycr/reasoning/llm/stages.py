@@ -221,6 +221,8 @@ def _history(request: PatchRequest) -> str:
     return "\n".join(lines) + "\n"
 
 
+UNCHANGED_STATE = "The state before the first action, above: no action has run yet."
+"""Stands for the failing state when nothing ran, so the patch request does not print the same state twice."""
 KINDS_LABEL = "Kinds of action in the demonstration (a name alone: the plan above holds that action as it is):"
 
 
@@ -236,13 +238,24 @@ def _kinds(operators: Sequence[Operator], plan: Sequence[Operator]) -> str:
     in_plan: dict[str, set[Operator]] = {}
     for op in plan:
         in_plan.setdefault(op.name, set()).add(op)
-    blocks = [op.name if in_plan.get(op.name) == {op} else format_operator(op) for op in seen.values()]
-    return "\n\n".join(blocks) or NONE
+    parts: list[str] = []
+    for op in seen.values():
+        if in_plan.get(op.name) != {op}:
+            parts.append(format_operator(op))
+        elif parts and "- Preconditions:" not in parts[-1]:
+            parts[-1] += "\n" + op.name  # consecutive names alone share a paragraph, one a line
+        else:
+            parts.append(op.name)
+    return "\n\n".join(parts) or NONE
 
 
 def patch_procedure(request: PatchRequest) -> tuple[Operator, ...]:
     failing = (request.failing,) if request.failing is not None else ()
     return (*request.executed, *failing, *request.remaining)
+
+
+def _nothing_ran(request: PatchRequest) -> bool:
+    return not request.executed and bool(request.states) and request.states[0] == request.state
 
 
 def patch_values(request: PatchRequest) -> dict[str, str]:
@@ -261,7 +274,7 @@ def patch_values(request: PatchRequest) -> dict[str, str]:
         "executed": _blocks(request.executed),
         "failing": failing,
         "remaining": _blocks(request.remaining),
-        "state": _state(request.state),
+        "state": UNCHANGED_STATE if _nothing_ran(request) else _state(request.state),
         "violated": _literals(request.violated),
         "goal": _literals(request.goal),
         "unmet_goal": _literals(request.unmet_goal),

@@ -27,7 +27,7 @@ from nesycr.embodiment import Embodiment
 from nesycr.errors import NesycrError, OperatorRefused, ParseError, ReasonerError, SymbolicError
 from nesycr.reasoning.llm.request import png_size
 from nesycr.reasoning.llm.settings import STANDIN_MODEL
-from nesycr.reasoning.llm.stages import KINDS_LABEL, patch_procedure
+from nesycr.reasoning.llm.stages import KINDS_LABEL, UNCHANGED_STATE, patch_procedure
 from nesycr.reasoning.protocol import CodeRequest, GoalRequest, PatchRequest, TransitionRequest
 from nesycr.symbolic.atoms import Literal, State
 from nesycr.symbolic.execution import rollout
@@ -163,14 +163,15 @@ def _kinds(text: str, plan: tuple[Operator, ...]) -> tuple[Operator, ...]:
         block = block.strip()
         if block == "None" or not block:
             continue
-        if "\n" in block:
+        if "- Preconditions:" in block:
             kinds.extend(_operators(block))
-        elif block in by_name:
-            kinds.append(by_name[block])
-        else:
-            raise StandInError(
-                f"the demonstrated kind {block!r} is named alone but the plan holds no action of that name"
-            )
+            continue
+        for name in block.splitlines():
+            if name.strip() not in by_name:
+                raise StandInError(
+                    f"the demonstrated kind {name.strip()!r} is named alone but the plan holds no action of that name"
+                )
+            kinds.append(by_name[name.strip()])
     return tuple(kinds)
 
 
@@ -310,6 +311,8 @@ def _goal(offline: Any, user: str, as_json: bool) -> str:
 
 def _patch(offline: Any, user: str, as_json: bool) -> str:
     failing_text = section(user, "Action that cannot be executed:")
+    initial = section(user, "State of the new setting before the first action:")
+    failing_state = section(user, "State when it fails:")
     request = PatchRequest(
         instruction=_line(user, "Instruction:"),
         objects=_objects(user),
@@ -318,13 +321,12 @@ def _patch(offline: Any, user: str, as_json: bool) -> str:
         executed=_operators(section(user, "Actions already executed:")),
         failing=None if failing_text.startswith("None") else _operators(failing_text)[0],
         remaining=_operators(section(user, "Actions after it:")),
-        state=_state(section(user, "State when it fails:")),
+        state=_state(initial if failing_state.startswith(UNCHANGED_STATE) else failing_state),
         violated=_literals(section(user, "Preconditions that do not hold:")),
         goal=_literals(section(user, "Goal:")),
         unmet_goal=_literals(section(user, "Goal literals not yet reached:")),
     )
     request = replace(request, demonstration=_kinds(section(user, KINDS_LABEL), patch_procedure(request)))
-    initial = section(user, "State of the new setting before the first action:")
     if not initial.startswith("(not given)"):
         request = replace(request, states=rollout(_state(initial), request.executed).states)
     patch = offline.propose_patch(request)
