@@ -294,8 +294,11 @@ class _Writer:
         return opened[0] if len(opened) == 1 else None
 
     def _face_handle(self, handle: str, part: str) -> list[str]:
-        """A closed drawer's handle from the front, gliding level onto the bar (a lid's from above)."""
-        self.used.update(("is_lid", "handle_front"))
+        """A closed drawer's handle from the front (a lid's from above), as the expert takes it: the
+        tool goes high over the stand in front of the handle, turns there to face the cabinet, comes
+        down level with the bar and glides onto it. Turning on the way, low, the hand sweeps what
+        stands beside the cabinet (a fruit on the hinged lid)."""
+        self.used.update(("is_lid", "handle_front", "turn_height"))
         self.tool.near, self.tool.placed = handle, True
         self.tool.facing = f'handle_front("{handle}", "{part}", 0.0)[1]'
         return [
@@ -303,7 +306,10 @@ class _Writer:
             f'if is_lid("{part}") or stand[1] == "down":',
             f'    move_gripper_to("{handle}", depth=0.0)',
             "else:",
-            f"    move_to_position(stand[0], pointing_to=stand[1], angle={SIDE_YAW})",
+            f'    high = [stand[0][0], stand[0][1], turn_height("{part}")]',
+            "    move_to_position(high)",
+            f"    move_to_position(high, pointing_to=stand[1], lift_clearance=0.0, angle={SIDE_YAW})",
+            f"    move_to_position(stand[0], pointing_to=stand[1], lift_clearance=0.0, angle={SIDE_YAW})",
             f'    move_to_position(handle_front("{handle}", "{part}", 0.0)[0], pointing_to=stand[1], '
             f"lift_clearance=0.0, angle={SIDE_YAW})",
         ]

@@ -229,6 +229,22 @@ def handle_front(handle, part, back):
         return [[(low[0] + high[0]) / 2, (low[1] + high[1]) / 2, high[2]], "down"]
     return [[(low[0] + high[0]) / 2, face, (low[2] + high[2]) / 2], side]
 ''',
+    "turn_height": '''
+def turn_height(part):
+    """Where the tool turns to face a drawer: 9 cm over the tallest thing the drawer slides in or
+    under (its cabinet), high above what stands beside it and within the arm's reach."""
+    box = get_obj_bbox(part)
+    middle = [(box[0][0] + box[1][0]) / 2, (box[0][1] + box[1][1]) / 2]
+    top = box[1][2]
+    for name in get_obj_names():
+        if name == part or is_table(name):
+            continue
+        other = get_obj_bbox(name)
+        if other[0][0] <= middle[0] <= other[1][0] and other[0][1] <= middle[1] <= other[1][1]:
+            if other[0][2] < box[1][2]:
+                top = max(top, other[1][2])
+    return top + 0.09
+''',
     "slide_travel": '''
 def slide_travel(drawer, handle):
     """0.85 of the drawer's depth along the line from its centre to its handle."""
@@ -255,6 +271,7 @@ HELPERS: Mapping[str, tuple[str, ...]] = MappingProxyType(
         "body_under": (),
         "swing_target": ("body_under",),
         "handle_front": ("toward",),
+        "turn_height": ("is_table",),
         "slide_travel": ("main_axis",),
     }
 )
