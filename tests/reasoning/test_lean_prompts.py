@@ -17,8 +17,8 @@ from nesycr.reasoning.llm import standin
 from nesycr.reasoning.llm.prompts import COMMON, load_prompt
 from nesycr.reasoning.llm.request import image_detail, user_message
 from nesycr.reasoning.llm.settings import LLMSettings
-from nesycr.reasoning.offline import OfflineReasoner
 from nesycr.reasoning.llm.stages import KINDS_LABEL, UNCHANGED_STATE, code_values, patch_values
+from nesycr.reasoning.offline import OfflineReasoner
 from nesycr.reasoning.protocol import APPLIED, Image, PatchAttempt
 from nesycr.symbolic.patch import Patch
 from nesycr.symbolic.text import format_operator, format_operators, format_state

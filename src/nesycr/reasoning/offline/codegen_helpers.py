@@ -231,18 +231,19 @@ def handle_front(handle, part, back):
 ''',
     "turn_height": '''
 def turn_height(part):
-    """Where the tool turns to face a drawer: 9 cm over the tallest thing the drawer slides in or
-    under (its cabinet), high above what stands beside it and within the arm's reach."""
+    """Where the tool turns to face a drawer: 9 cm over the tallest thing whose footprint meets the
+    drawer's and that starts below its top (its cabinet), high above what stands beside it and
+    within the arm's reach."""
     box = get_obj_bbox(part)
-    middle = [(box[0][0] + box[1][0]) / 2, (box[0][1] + box[1][1]) / 2]
     top = box[1][2]
     for name in get_obj_names():
         if name == part or is_table(name):
             continue
         other = get_obj_bbox(name)
-        if other[0][0] <= middle[0] <= other[1][0] and other[0][1] <= middle[1] <= other[1][1]:
-            if other[0][2] < box[1][2]:
-                top = max(top, other[1][2])
+        meets_x = other[0][0] < box[1][0] and box[0][0] < other[1][0]
+        meets_y = other[0][1] < box[1][1] and box[0][1] < other[1][1]
+        if meets_x and meets_y and other[0][2] < box[1][2]:
+            top = max(top, other[1][2])
     return top + 0.09
 ''',
     "slide_travel": '''
