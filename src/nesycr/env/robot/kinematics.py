@@ -1,7 +1,7 @@
 """Forward and inverse kinematics of the Panda arm from its published modified-DH table.
 
 The same table builds the MuJoCo bodies (`panda.py`), so FK here and MuJoCo's site poses agree
-exactly; IK runs in numpy, without touching the simulator, so a motion can be refused as
+exactly; IK runs in Python, without touching the simulator, so a motion can be refused as
 unreachable before anything moves.
 """
 
