@@ -166,12 +166,12 @@ def _kinds(text: str, plan: tuple[Operator, ...]) -> tuple[Operator, ...]:
         if "- Preconditions:" in block:
             kinds.extend(_operators(block))
             continue
-        for name in block.splitlines():
-            if name.strip() not in by_name:
+        for name in (line.strip() for line in block.splitlines()):
+            if name not in by_name:
                 raise StandInError(
-                    f"the demonstrated kind {name.strip()!r} is named alone but the plan holds no action of that name"
+                    f"the demonstrated kind {name!r} is named alone but the plan holds no action of that name"
                 )
-            kinds.append(by_name[name.strip()])
+            kinds.append(by_name[name])
     return tuple(kinds)
 
 
