@@ -1,7 +1,12 @@
 """Recording a demonstration: the scripted expert runs in a side while a keyframe follows every call.
 
-The success checks run every 30 steps during the whole run, as the benchmark's do, and
-after the last call the scene comes to rest under them (`LiveScenario.judge`).
+A keyframe is read at rest: after a call the world runs on, the arm holding still, until
+nothing moves faster than the success checks' `REST_SPEED` (at most `REST_WAIT` seconds).
+Read at once, a fruit just let go is still falling or rolling and a released lid still
+swinging, so what they do next lands in the following action's change and becomes one of
+its effects. The success checks run every 30 steps during the whole run, as the
+benchmark's do, and after the last call the scene comes to rest under them
+(`LiveScenario.judge`).
 """
 
 from __future__ import annotations
@@ -20,10 +25,41 @@ from nesycr.env.expert import run_expert
 from nesycr.env.film import FILM_FPS, Take
 from nesycr.env.interfaces import RobotWorld
 from nesycr.env.observer import observe
+from nesycr.env.rules import REST_SPEED
 from nesycr.env.scenario import open_scenario
 from nesycr.env.stage import VIEWS, tagged_names
 from nesycr.env.tasks.base import Outcome
 from nesycr.errors import NesycrError
+
+REST_WAIT = 2.0
+"""Seconds a keyframe waits at most for the scene to come to rest; past them it is read as it is."""
+REST_CHECK_STEPS = 5
+"""Simulation steps between two looks at the scene's speeds while waiting."""
+STILL_LOOKS = 3
+"""Looks in a row that must find the scene at rest."""
+
+
+def moving_parts(world: RobotWorld) -> tuple[str, ...]:
+    """What can move under the robot's hand: free objects and jointed parts (lids, drawers, handles)."""
+    return tuple(
+        name for name in world.object_names
+        if world.scene_object(name).kind.movable or world.scene_object(name).joint is not None
+    )
+
+
+def come_to_rest(world: RobotWorld, parts: tuple[str, ...]) -> int:
+    """Step until no part but the one held has moved faster than `REST_SPEED` at `STILL_LOOKS`
+    looks in a row (a bouncing fruit is slow at the top of each bounce); return the steps taken."""
+    limit = round(REST_WAIT / world.timestep)
+    taken = still = 0
+    while taken < limit:
+        moving = any(world.linear_speed(n) > REST_SPEED for n in parts if n != world.held)
+        still = 0 if moving else still + 1
+        if still == STILL_LOOKS:
+            break
+        world.step(REST_CHECK_STEPS)
+        taken += REST_CHECK_STEPS
+    return taken
 
 
 class KeyframeRecorder:
@@ -37,10 +73,12 @@ class KeyframeRecorder:
         self.frames_dir = frames_dir
         self.renderer = world.views() if frames_dir is not None else None
         self.take = take
+        self.parts = moving_parts(world)
         self.keyframes: list[Keyframe] = []
 
     def __call__(self, call: ActionCall) -> None:
-        """The API's keyframe hook: one keyframe after each successful action call."""
+        """The API's keyframe hook: one keyframe after each successful action call, read at rest."""
+        come_to_rest(self.world, self.parts)
         self.snapshot(call.text)
 
     def snapshot(self, action: str) -> None:
