@@ -175,10 +175,21 @@ def test_over_of_only_for_the_welded_object() -> None:
     got = atoms(w)
     assert "(OverOf red_cube toy_box)" in got
     assert not any(a.startswith("(OverOf blue_cube") for a in got)
-    w.boxes["red_cube"] = cube_at(0.40, 0.30, 0.56)
-    assert "(OverOf red_cube toy_box)" not in atoms(w), "10 mm above is below the 2 cm minimum gap"
     w.boxes["red_cube"] = cube_at(0.40, 0.30, 0.90)
     assert not any(a.startswith("(OverOf red_cube") for a in atoms(w)), "35 cm above is out of range"
+
+
+def test_over_of_names_what_lies_nearest_below_never_the_table_under_it() -> None:
+    """The reference's 2 cm minimum gap named the table under a box a fruit was held 1.5 cm above."""
+    w = FakeWorld(gripper_closed=True, welded="red_cube")
+    w.add("blue_cube", ObjectKind.CUBE, cube_at(0.40, 0.30, 0.505))
+    w.add("red_cube", ObjectKind.CUBE, cube_at(0.40, 0.30, 0.55))
+    over = [a for a in atoms(w) if a.startswith("(OverOf red_cube")]
+    assert over == ["(OverOf red_cube blue_cube)"]
+    w.boxes["red_cube"] = cube_at(0.40, 0.30, 0.54)
+    got = atoms(w)
+    assert not any(a.startswith("(OverOf red_cube") for a in got), "5 mm above, it rests: no OverOf"
+    assert "(OnTopOf red_cube blue_cube)" in got
 
 
 def test_top_drawer_overhanging_the_bottom_handle() -> None:

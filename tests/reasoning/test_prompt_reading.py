@@ -21,9 +21,16 @@ def system(reasoner: LLMReasoner, prompt: str, model: type[Answer], mode: Output
     return " ".join(reasoner._system(prompt, model, mode).split())
 
 
-def test_the_forall_type_thing_is_defined_where_it_is_used(reasoner: LLMReasoner) -> None:
-    text = system(reasoner, "label_transition", TransitionAnswer)
-    assert "(forall (?x - thing)" in text and "`thing` is the type of every object in the scene" in text
+@pytest.mark.parametrize(
+    ("prompt", "model"),
+    [("label_transition", TransitionAnswer), ("propose_patch", PatchAnswer), ("write_code", CodeAnswer)],
+)
+def test_the_forall_type_thing_is_defined_where_it_is_used(
+    reasoner: LLMReasoner, prompt: str, model: type[Answer]
+) -> None:
+    """The label stage writes foralls; the patch and code stages read them in the plan they are shown."""
+    text = system(reasoner, prompt, model)
+    assert "(forall (?" in text and "`thing` is the type of every object in the scene" in text
 
 
 def test_a_deleted_atom_is_not_made_a_precondition_by_the_effect_rule(reasoner: LLMReasoner) -> None:
@@ -112,3 +119,13 @@ def test_the_label_prompt_lets_a_step_be_no_robot_action(reasoner: LLMReasoner) 
         text = system(reasoner, "label_transition", TransitionAnswer, mode)
         assert "Some steps are no action of the robot's" in text and "give None as the action" in text
     assert 'write "- None" under Action' in system(reasoner, "label_transition", TransitionAnswer)
+
+
+def test_open_and_closed_name_the_lid_or_drawer_not_the_container() -> None:
+    """The paper's "Container ?x is fully open" read as if (Open hinge_body) were meant, while the
+    observer says (Open hinge_lid) and (InsideOf apple hinge_body)."""
+    from nesycr.symbolic.predicates import DEFAULT_PREDICATES
+
+    glossary = DEFAULT_PREDICATES.glossary()
+    assert "(Open ?x): ?x, the lid or drawer of a container, is fully open." in glossary
+    assert "Container ?x" not in glossary

@@ -138,11 +138,12 @@ def test_schema_grounding() -> None:
 def test_default_predicates_are_figure_6() -> None:
     assert [(p.name, p.arity) for p in DEFAULT_PREDICATES] == FIGURE_6
     assert all(p.definition for p in DEFAULT_PREDICATES)
-    assert DEFAULT_PREDICATES["OverOf"].definition == "?a is vertically above ?b without contact."
+    over = "?a is held vertically above ?b, the nearest thing below it, without contact."
+    assert DEFAULT_PREDICATES["OverOf"].definition == over
     assert {p.category for p in DEFAULT_PREDICATES} == {"physics", "embodiment"}
     assert len(DEFAULT_PREDICATES.restrict(["physics"])) == 5
     glossary = DEFAULT_PREDICATES.glossary()
-    assert glossary.splitlines()[:2] == ["# physics", "(OverOf ?a ?b): ?a is vertically above ?b without contact."]
+    assert glossary.splitlines()[:2] == ["# physics", f"(OverOf ?a ?b): {over}"]
     assert "(GripperHolding ?x): Gripper is closed and holding ?x." in glossary
 
 

@@ -17,7 +17,8 @@ thresholds of `nesycr.env.rules` (so the observer and the success checks agree):
   inside nothing, so a bishop that toppled against a knight is not "inside" it, nor a handle
   swung low over a fruit;
 * (OnTopOf a s) for objects inside nothing, (OverOf w o) for a welded object that is
-  neither inside nor on anything; relations within one articulated assembly are not observed,
+  neither inside nor on anything, o being what lies nearest below it (not the table under a
+  box it is held just above); relations within one articulated assembly are not observed,
   and a jointed part (lid, drawer, handle) rests on nothing: its joint carries it, so a handle
   swung over a fruit is not "on top of" the fruit;
 * (OnTopOf top_drawer bottom_drawer_handle) while the top drawer overhangs the bottom handle;
@@ -153,19 +154,16 @@ def _on_top_of(a: str, objects: dict[str, SceneObject], boxes: dict[str, np.ndar
 
 
 def _over_of(w: str, objects: dict[str, SceneObject], boxes: dict[str, np.ndarray]) -> str | None:
+    """What lies nearest below the held object, if it is neither touching it nor too far down."""
     bw = boxes[w]
     best: tuple[float, str] | None = None
     for o, obj_o in objects.items():
         if o == w or obj_o.kind.is_handle:
             continue
         gap = float(bw[0, 2] - boxes[o][1, 2])
-        if (
-            overlaps_xy(bw, boxes[o], XY_TOLERANCE)
-            and OVER_GAP[0] <= gap <= OVER_GAP[1]
-            and (best is None or gap < best[0])
-        ):
+        if overlaps_xy(bw, boxes[o], XY_TOLERANCE) and gap >= ON_TOP_GAP[0] and (best is None or gap < best[0]):
             best = (gap, o)
-    return best[1] if best else None
+    return best[1] if best is not None and OVER_GAP[0] < best[0] <= OVER_GAP[1] else None
 
 
 def observe(world: WorldView, *, embodiment_atom: bool, previous: State | None = None) -> State:

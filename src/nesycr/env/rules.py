@@ -39,7 +39,9 @@ GROUND_CLEARANCE = 0.005
 ON_TOP_MIN_OVERLAP = 0.002
 ON_TOP_GAP = (-0.003, 0.01)
 ON_TOP_BELOW_TOLERANCE = 0.01
-OVER_GAP = (0.02, 0.30)
+OVER_GAP = (ON_TOP_GAP[1], 0.30)
+"""A held object is over what lies nearest below it, from where resting on it ends (the reference
+starts at 2 cm, so a fruit held 1.5 cm above the hinged box was "over" the table beneath)."""
 
 Pads = tuple[tuple[float, float, float], tuple[float, float, float]]
 DEFAULT_PADS: Pads = ((0.01, 0.01, 0.01), (0.01, 0.01, 0.02))

@@ -132,11 +132,11 @@ EMBODIMENT = "embodiment"
 
 DEFAULT_PREDICATES = PredicateSet(
     [
-        Predicate("OverOf", 2, "?a is vertically above ?b without contact.", PHYSICS),
+        Predicate("OverOf", 2, "?a is held vertically above ?b, the nearest thing below it, without contact.", PHYSICS),
         Predicate("OnTopOf", 2, "?a is resting on and supported by ?b.", PHYSICS),
         Predicate("InsideOf", 2, "?a is contained within ?b.", PHYSICS),
-        Predicate("Open", 1, "Container ?x is fully open.", PHYSICS),
-        Predicate("Closed", 1, "Container ?x is fully closed.", PHYSICS),
+        Predicate("Open", 1, "?x, the lid or drawer of a container, is fully open.", PHYSICS),
+        Predicate("Closed", 1, "?x, the lid or drawer of a container, is fully closed.", PHYSICS),
         Predicate("FingerGripper", 0, "Robot uses a two-finger gripper.", EMBODIMENT),
         Predicate("VacuumSuction", 0, "Robot uses a vacuum suction tool.", EMBODIMENT),
         Predicate("GripperSurrounding", 1, "Gripper encloses ?x without closing.", EMBODIMENT),
