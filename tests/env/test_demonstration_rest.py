@@ -65,3 +65,25 @@ def test_what_the_hand_holds_may_move_and_a_scene_that_never_settles_is_read_aft
     world = SteppingWorld(speed={"hinge_lid": lambda _: 1.0})
     taken = come_to_rest(world, moving_parts(world))  # type: ignore[arg-type]
     assert taken == round(REST_WAIT / world.timestep)
+
+
+def test_a_cube_dropped_in_the_simulator_is_read_once_it_has_landed() -> None:
+    import mujoco
+
+    from nesycr.embodiment import Embodiment
+    from nesycr.env.config import ScenarioSide, Side, SubtaskConfig
+    from nesycr.env.mujoco.scene import build_scenario
+    from nesycr.env.mujoco.world import World
+    from nesycr.env.rules import FLOOR_TOP
+
+    task = SubtaskConfig(task="pick_place", variant=0, obst_level=0, multi_level=0)
+    side = ScenarioSide(0, Side.SOURCE, 0, (task,), Embodiment.GRIPPER, False)
+    world = World(build_scenario(side))
+    cube = next(n for n in world.object_names if n.endswith("_cube"))
+    joint = world.model.body(world.scene_object(cube).body).jntadr[0]
+    world.data.qpos[world.model.jnt_qposadr[joint] + 2] += 0.05
+    mujoco.mj_forward(world.model, world.data)
+    taken = come_to_rest(world, moving_parts(world))
+    assert 0 < taken < round(REST_WAIT / world.timestep)
+    assert world.linear_speed(cube) <= REST_SPEED
+    assert abs(float(world.aabb(cube)[0, 2]) - FLOOR_TOP) < 0.003
