@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from nesycr.embodiment import Embodiment
@@ -141,3 +142,15 @@ def test_no_free_spot_raises() -> None:
     api = _api(Embodiment.GRIPPER)
     with pytest.raises(NoFreeSpaceError, match="no free spot on the table for 'floor'"):
         api.get_empty_floor_xy("floor")
+
+
+def test_empty_floor_spot_is_one_the_robot_can_set_the_object_down_on() -> None:
+    """A free spot the tool reaches pointing down at one yaw only was returned, and the program then
+    failed to reach it by 4 mm (stress grid 40961, obst_high 1006)."""
+    api = _api(Embodiment.GRIPPER, cube_xy=(0.18, -0.1))
+    here = api.get_obj_pos("red_cube")
+    assert not api._reaches_down(np.array(here[:2]), here[2])
+    spot = api.get_empty_floor_xy("red_cube")
+    assert spot != pytest.approx(here[:2])
+    assert api._reaches_down(np.array(spot), here[2])
+    api.move_to_position([spot[0], spot[1], here[2]])

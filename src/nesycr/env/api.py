@@ -28,6 +28,10 @@ CLOSE_TIME = 0.3
 OPEN_TIME = 0.3
 VACUUM_TIME = 0.3
 CLEARANCE_SHARES = (1.0, 0.75, 0.5, 0.25)
+SPOT_YAWS = (0.0, math.pi / 2)
+SPOT_MARGIN = 0.01
+"""A free table spot is one the tool reaches pointing down at either quarter yaw, with this much
+to spare towards and away from the base (the layout's reach rule, both ways)."""
 """Above a target near the edge of the reach the full lift clearance may be out of reach: try less."""
 SYMMETRIC_KINDS = frozenset({ObjectKind.CUBE, ObjectKind.CYLINDER, ObjectKind.PIECE})
 """Square or round footprints: a quarter turn of the hand grasps them just as well."""
@@ -103,7 +107,9 @@ class PrimitiveAPI:
         return [float(v) for v in centre]
 
     def get_empty_floor_xy(self, obj_name: str) -> list[float]:
-        return empty_floor_xy(self.world, obj_name, self._box(obj_name))
+        box = self._box(obj_name)
+        centre_z = FLOOR_TOP + float(box[1, 2] - box[0, 2]) / 2.0
+        return empty_floor_xy(self.world, obj_name, box, lambda xy: self._reaches_down(xy, centre_z))
 
     def get_obj_bbox(self, obj_name: str) -> list[list[float]]:
         return [[float(v) for v in row] for row in self._box(obj_name)]
@@ -235,6 +241,20 @@ class PrimitiveAPI:
     def _record(self, name: str, **arguments: Any) -> None:
         if self.keyframe_hook is not None:
             self.keyframe_hook(ActionCall(name, tuple(arguments.items())))
+
+    def _reaches_down(self, xy: np.ndarray, z: float) -> bool:
+        """Whether the tool reaches (x, y, z) pointing down at both `SPOT_YAWS`, also `SPOT_MARGIN`
+        nearer to the base and farther from it: an object is set down turned as it was taken."""
+        away = np.asarray(xy, dtype=float) - np.asarray(self.world.chain.base_pos[:2])
+        unit = away / max(float(np.linalg.norm(away)), 1e-9)
+        for shift in (-SPOT_MARGIN, 0.0, SPOT_MARGIN):
+            point = np.array([*(xy + shift * unit), z])
+            for yaw in SPOT_YAWS:
+                try:
+                    self.world.chain.ik(point, tool_rotation("down", yaw), current=self.world.arm_target)
+                except MotionError:
+                    return False
+        return True
 
     def _object_yaw(self, obj_name: str, box: np.ndarray) -> float:
         """Free objects: their body yaw. Handles: the hand's long side along the bar.

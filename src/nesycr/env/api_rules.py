@@ -7,6 +7,8 @@ benchmark, the same whichever simulator runs the world.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from nesycr.env.geometry import overlaps_xy
@@ -27,8 +29,13 @@ FINGER_HEIGHTS = (0.005, 0.02, 0.04)
 at the tool point, the finger bodies reach about 6 cm up) (m)."""
 
 
-def empty_floor_xy(world: WorldView, obj_name: str, box: np.ndarray) -> list[float]:
-    """A free table spot for the object: where it is if that is free, else the nearest free grid point."""
+def empty_floor_xy(
+    world: WorldView, obj_name: str, box: np.ndarray, reachable: Callable[[np.ndarray], bool] | None = None
+) -> list[float]:
+    """A free table spot for the object: where it is if that is free, else the nearest free grid point.
+
+    With `reachable`, a spot counts as free only where it says the robot can set the object down.
+    """
     half = (box[1, :2] - box[0, :2]) / 2.0
     here = box.mean(axis=0)[:2]
     x_lo, x_hi = FLOOR_AABB[0, 0] + half[0], FLOOR_AABB[1, 0] - half[0] - 0.2
@@ -47,7 +54,9 @@ def empty_floor_xy(world: WorldView, obj_name: str, box: np.ndarray) -> list[flo
 
     def free(xy: np.ndarray) -> bool:
         spot = np.array([[*(xy - half), 0.0], [*(xy + half), 0.0]])
-        return not any(overlaps_xy(spot, obstacle, 0.0) for obstacle in obstacles)
+        if any(overlaps_xy(spot, obstacle, 0.0) for obstacle in obstacles):
+            return False
+        return reachable is None or reachable(xy)
 
     if x_lo <= here[0] <= x_hi and y_lo <= here[1] <= y_hi and free(here):
         return [float(v) for v in here]
@@ -61,7 +70,7 @@ def empty_floor_xy(world: WorldView, obj_name: str, box: np.ndarray) -> list[flo
                 return [float(v) for v in xy]
     raise NoFreeSpaceError(
         f"no free spot on the table for {obj_name!r} (size {np.round(2 * half, 3).tolist()}) in x "
-        f"[{x_lo:.2f}, {x_hi:.2f}], y [{y_lo:.2f}, {y_hi:.2f}]; clear some space first"
+        f"[{x_lo:.2f}, {x_hi:.2f}], y [{y_lo:.2f}, {y_hi:.2f}] that the robot can reach; clear some space first"
     )
 
 

@@ -71,8 +71,8 @@ PRIMITIVES: tuple[Primitive, ...] = (
     Primitive(
         "get_empty_floor_xy",
         "(obj_name: str) -> list[float]",
-        "A free [x, y] on the table where the object fits without overlapping other objects; its current "
-        "[x, y] if that is free already.",
+        "A free [x, y] on the table where the object fits without overlapping other objects and the "
+        "robot can set it down; its current [x, y] if that is free already.",
         _P,
     ),
     Primitive(
