@@ -147,7 +147,7 @@ def test_no_free_spot_raises() -> None:
 def test_empty_floor_spot_is_one_the_robot_can_set_the_object_down_on() -> None:
     """A free spot the tool reaches pointing down at one yaw only was returned, and the program then
     failed to reach it by 4 mm (stress grid 40961, obst_high 1006)."""
-    api = _api(Embodiment.GRIPPER, cube_xy=(0.18, -0.1))
+    api = _api(Embodiment.GRIPPER, cube_xy=(0.18, 0.1))
     here = api.get_obj_pos("red_cube")
     assert not api._reaches_down(np.array(here[:2]), here[2])
     spot = api.get_empty_floor_xy("red_cube")

@@ -243,17 +243,26 @@ class PrimitiveAPI:
             self.keyframe_hook(ActionCall(name, tuple(arguments.items())))
 
     def _reaches_down(self, xy: np.ndarray, z: float) -> bool:
-        """Whether the tool reaches (x, y, z) pointing down at both `SPOT_YAWS`, also `SPOT_MARGIN`
-        nearer to the base and farther from it: an object is set down turned as it was taken."""
+        """Whether the tool reaches (x, y, z) pointing down, also `SPOT_MARGIN` nearer to the base and
+        farther from it, as `_move_to` would try: the fingers at both `SPOT_YAWS` (an object is set
+        down turned as it was taken), each or its half turn; the round cup at any quarter turn."""
         away = np.asarray(xy, dtype=float) - np.asarray(self.world.chain.base_pos[:2])
         unit = away / max(float(np.linalg.norm(away)), 1e-9)
+        if self.embodiment is Embodiment.GRIPPER:
+            needed = [(yaw, yaw + math.pi) for yaw in SPOT_YAWS]
+        else:
+            needed = [tuple(t * math.pi / 2 for t in range(4))]
         for shift in (-SPOT_MARGIN, 0.0, SPOT_MARGIN):
             point = np.array([*(xy + shift * unit), z])
-            for yaw in SPOT_YAWS:
-                try:
-                    self.world.chain.ik(point, tool_rotation("down", yaw), current=self.world.arm_target)
-                except MotionError:
-                    return False
+            if not all(any(self._reaches(point, "down", yaw) for yaw in choice) for choice in needed):
+                return False
+        return True
+
+    def _reaches(self, point: np.ndarray, pointing_to: str, yaw: float) -> bool:
+        try:
+            self.world.chain.ik(point, tool_rotation(pointing_to, yaw), current=self.world.arm_target)
+        except MotionError:
+            return False
         return True
 
     def _object_yaw(self, obj_name: str, box: np.ndarray) -> float:
