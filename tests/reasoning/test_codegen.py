@@ -437,3 +437,26 @@ def test_a_lid_standing_at_one_edge_trims_that_edge_only() -> None:
     body = boxes["hinge_body"]
     assert low == pytest.approx(body[0][:2])
     assert high == pytest.approx([0.724, body[1][1]])
+
+
+def test_a_lift_the_wrist_cannot_make_in_full_is_made_as_high_as_it_goes() -> None:
+    """At the workspace's edge a 10 cm straight lift at the tool's yaw can run out of wrist turn
+    (stress grid 40961, affo_high 1004: refused by 0.01 rad); `rise` takes a smaller share instead."""
+    from nesycr.errors import MotionError
+    from nesycr.policy import Limits, run_policy
+
+    tried: list[float] = []
+
+    def move_parallel(move_dir: str, offset: float, pointing_to: str = "down") -> None:
+        tried.append(round(offset, 4))
+        if offset > 0.06:
+            raise MotionError(f"target {offset} m up is out of the gripper robot's reach")
+
+    source = helper_source("rise", Embodiment.GRIPPER) + "\n\nrise(0.1)\nrise(0.05)\n"
+    limits = Limits(cpu_seconds=5, wall_seconds=20, memory_mb=128, max_api_calls=100, max_output_bytes=8192)
+    outcome = run_policy(source, {"move_parallel": move_parallel}, limits)
+    assert outcome.status.value == "completed", outcome.message
+    assert tried == [0.1, 0.075, 0.05, 0.05]
+    source = helper_source("rise", Embodiment.GRIPPER) + "\n\nrise(0.4)\n"
+    failing = run_policy(source, {"move_parallel": move_parallel}, limits)
+    assert failing.status.value != "completed" and "out of the gripper robot's reach" in failing.message

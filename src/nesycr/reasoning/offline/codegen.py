@@ -81,6 +81,10 @@ class _Writer:
         parts = ["\n".join(header), *helpers, "\n".join(body).strip("\n")]
         return "\n\n\n".join(p for p in parts if p) + "\n"
 
+    def _rise(self, offset: float) -> str:
+        self.used.add("rise")
+        return f"rise({offset})"
+
     def _closure(self) -> set[str]:
         names = set(self.used)
         for name in HELPERS:
@@ -115,7 +119,7 @@ class _Writer:
         if released is not None or opens or mode == "coarse":
             self._release_step(op, released, step)
         if not step.lines and any(a.predicate == fam.near for a in op.delete):
-            step.lines.append(f'move_parallel("up", {RETREAT})')
+            step.lines.append(self._rise(RETREAT))
             self.tool.near = None
         unexplained = sorted(op.add - step.explained)
         if unexplained:
@@ -173,7 +177,7 @@ class _Writer:
         if engages:
             if index > 0 and Atom(fam.free) in self.procedure[index - 1].add:
                 # Closing right where something was let go would take hold of it again: rise first.
-                step.lines.append(f'move_parallel("up", {LIFT})')
+                step.lines.append(self._rise(LIFT))
             step.lines.append(ENGAGE_CALL[self.embodiment])
             self.tool.near, self.tool.closed_empty = None, True
         return None
@@ -353,7 +357,7 @@ class _Writer:
                 return
             rested = Atom("OnTopOf", (obj, overs[0]))
             if rested in op.delete or rested in op.positive_preconditions:
-                step.lines.append(f'move_parallel("up", {LIFT})')
+                step.lines.append(self._rise(LIFT))
                 self.tool.lifted = True
                 return
             destination = ("InsideOf", overs[0])
@@ -371,7 +375,7 @@ class _Writer:
         else:
             if not self.tool.lifted:
                 # Set down near where it was picked, a move is nearly vertical and would not rise first.
-                step.lines.append(f'move_parallel("up", {LIFT})')
+                step.lines.append(self._rise(LIFT))
             self.used.add("place_position")
             step.lines.append(f'move_to_position(place_position("{obj}", "{goal}"))')
         self.tool.at, self.tool.lifted = goal, True
@@ -405,7 +409,7 @@ class _Writer:
         if held is None or held in self.handles:
             return None
         if read.leaves_support(op, held):
-            step.lines.append(f'move_parallel("up", {LIFT})')
+            step.lines.append(self._rise(LIFT))
             self.tool.at, self.tool.lifted = None, True
             return "lift"
         return None

@@ -25,6 +25,19 @@ HOLD_HEIGHT = {Embodiment.GRIPPER: "size[2] / 2", Embodiment.SUCTION: "size[2]"}
 """Height of the tool point above a held object's bottom, for setting an object down on a support."""
 
 _SOURCES: dict[str, str] = {
+    "rise": '''
+def rise(offset):
+    """Straight up by offset, or by as much of it as the arm reaches keeping the tool's yaw: at the
+    workspace's edge the wrist can run out of turn below the full height, and the API refuses such
+    a move before it starts."""
+    for share in [1.0, 0.75, 0.5, 0.25]:
+        try:
+            move_parallel("up", offset * share)
+            return
+        except MotionError:
+            if share == 0.25:
+                raise
+''',
     "is_table": '''
 def is_table(name):
     """The table is the one support wider than half a metre both ways."""
@@ -258,6 +271,7 @@ def slide_travel(drawer, handle):
 
 HELPERS: Mapping[str, tuple[str, ...]] = MappingProxyType(
     {
+        "rise": (),
         "is_table": (),
         "open_part": ("is_table",),
         "drop_pose": ("is_table", "open_part"),
