@@ -129,3 +129,11 @@ def test_open_and_closed_name_the_lid_or_drawer_not_the_container() -> None:
     glossary = DEFAULT_PREDICATES.glossary()
     assert "(Open ?x): ?x, the lid or drawer of a container, is fully open." in glossary
     assert "Container ?x" not in glossary
+
+
+@pytest.mark.parametrize("mode", [OutputMode.JSON_SCHEMA, OutputMode.JSON_OBJECT])
+def test_the_literal_form_points_at_the_predicate_list(reasoner: LLMReasoner, mode: OutputMode) -> None:
+    """The system message ends with the answer's form; the predicates come after it, in the request."""
+    text = system(reasoner, "propose_goal", GoalAnswer, mode)
+    assert "form used above" not in text
+    assert "the parenthesised form of the predicate list" in text and '"(not (GripperOpen))"' in text
