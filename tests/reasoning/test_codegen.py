@@ -121,10 +121,8 @@ def test_a_drawer_slides_along_the_line_to_its_handle(embodiment: Embodiment, op
     calls = run(procedure, embodiment, CABINET)
     # A closed drawer's handle is taken from the front, as the expert takes it: the tool turns to
     # face the cabinet 9 cm over its top, above the stand 6 cm out, comes down level with the bar
-    # and glides onto it; an open one's is taken from straight above, from that same height over
-    # the cabinet (travelling at 12 cm over the bar, the hand grazed the cylinders on the cabinet).
-    # The slide keeps the pointing.
-    reach = ["move_to_position"] * 4 if opening else ["move_to_position", "move_gripper_to"]
+    # and glides onto it; an open one's is taken from above. The slide keeps the pointing.
+    reach = ["move_to_position"] * 4 if opening else ["move_gripper_to"]
     names = [*reach, HOLD_HANDLE[embodiment], "move_parallel", LET_HANDLE_GO[embodiment], "move_parallel"]
     assert call_names(calls) == names
     if opening:
@@ -143,8 +141,6 @@ def test_a_drawer_slides_along_the_line_to_its_handle(embodiment: Embodiment, op
         assert calls[2][2]["lift_clearance"] == calls[3][2]["lift_clearance"] == 0.0
     else:
         assert "pointing_to" not in slide[2]
-        handle = [(a + b) / 2 for a, b in zip(*CABINET["bottom_drawer_handle"], strict=True)]
-        assert calls[0][1][0] == pytest.approx([handle[0], handle[1], 0.78 + 0.09])
 
 
 ALL_KINDS = {

@@ -113,9 +113,6 @@ class _Writer:
                 step.lines.append(f'# the grasp that follows brings the tool to "{target}" from the front')
                 self.tool.near, self.tool.placed = target, False
             else:
-                closing = self._moved_next(index + 1, target, "Closed")
-                if closing is not None:
-                    step.lines += self._over_handle(target, closing)
                 step.lines.append(self._approach(index, target))
         grasped = self._grasp_step(index, op, step)
         mode = self._motion_step(index, op, approached, grasped, released, step)
@@ -190,9 +187,6 @@ class _Writer:
         if part is not None:
             step.lines += self._face_handle(obj, part)
         elif self.tool.near != obj or not self.tool.placed:
-            closing = self._moved_next(index, obj, "Closed")
-            if closing is not None:
-                step.lines += self._over_handle(obj, closing)
             step.lines.append(self._approach(index, obj))
         if obj in self.handles:
             step.lines.append(f'{GRASP_HANDLE[self.embodiment]}("{obj}")')
@@ -298,26 +292,10 @@ class _Writer:
 
     def _opened_next(self, index: int, handle: str) -> str | None:
         """The part the next operator opens with `handle`, when it is a handle: taken from the front."""
-        return self._moved_next(index, handle, "Open")
-
-    def _moved_next(self, index: int, handle: str, predicate: str) -> str | None:
-        """The part the next operator makes `predicate` (Open or Closed) with `handle`, if it is a handle."""
         if handle not in self.handles or index + 1 >= len(self.procedure):
             return None
-        parts = read.arguments(self.procedure[index + 1].add, predicate)
-        return parts[0] if len(parts) == 1 else None
-
-    def _over_handle(self, handle: str, part: str) -> list[str]:
-        """An open drawer's handle stands out from the cabinet and is taken from above, but from
-        straight above: travelling to it at the API's usual 12 cm over the bar, the hand grazed the
-        cylinders waiting on the cabinet top. So the tool first goes over the handle at the height
-        where it turns to face a drawer (`turn_height`), clear of all that stands there."""
-        self.used.update(("is_lid", "turn_height"))
-        return [
-            f'if not is_lid("{part}"):',
-            f'    over = get_obj_pos("{handle}")',
-            f'    move_to_position([over[0], over[1], turn_height("{part}")])',
-        ]
+        opened = read.arguments(self.procedure[index + 1].add, "Open")
+        return opened[0] if len(opened) == 1 else None
 
     def _face_handle(self, handle: str, part: str) -> list[str]:
         """A closed drawer's handle from the front (a lid's from above), as the expert takes it: the
