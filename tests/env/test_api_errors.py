@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -154,3 +156,14 @@ def test_empty_floor_spot_is_one_the_robot_can_set_the_object_down_on() -> None:
     assert spot != pytest.approx(here[:2])
     assert api._reaches_down(np.array(spot), here[2])
     api.move_to_position([spot[0], spot[1], here[2]])
+
+
+def test_a_free_spot_must_be_reachable_up_to_2_cm_above_the_table() -> None:
+    """The reference's obst_high 9 seed 1: a spot reached with an orange resting on the table
+    was out of reach 5 mm higher, where the program set it down."""
+    api = _api(Embodiment.GRIPPER)
+    spot, resting = np.array([0.232, -0.028]), 0.536
+    for yaw in (0.0, math.pi / 2):
+        assert api._reaches(np.array([*spot, resting]), "down", yaw)
+    assert not api._reaches(np.array([*spot, resting + 0.005]), "down", 0.0)
+    assert not api._reaches_down(spot, resting)

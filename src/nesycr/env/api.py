@@ -30,8 +30,10 @@ VACUUM_TIME = 0.3
 CLEARANCE_SHARES = (1.0, 0.75, 0.5, 0.25)
 SPOT_YAWS = (0.0, math.pi / 2)
 SPOT_MARGIN = 0.01
-"""A free table spot is one the tool reaches pointing down at either quarter yaw, with this much
-to spare towards and away from the base (the layout's reach rule, both ways)."""
+SPOT_LIFTS = (0.0, 0.01, 0.02)
+"""A free table spot is one the tool reaches pointing down at either quarter yaw, with SPOT_MARGIN
+to spare towards and away from the base (the layout's reach rule, both ways), holding the object
+resting or up to 2 cm above the table: near the base a few millimetres of height decide."""
 """Above a target near the edge of the reach the full lift clearance may be out of reach: try less."""
 SYMMETRIC_KINDS = frozenset({ObjectKind.CUBE, ObjectKind.CYLINDER, ObjectKind.PIECE})
 """Square or round footprints: a quarter turn of the hand grasps them just as well."""
@@ -244,8 +246,9 @@ class PrimitiveAPI:
 
     def _reaches_down(self, xy: np.ndarray, z: float) -> bool:
         """Whether the tool reaches (x, y, z) pointing down, also `SPOT_MARGIN` nearer to the base and
-        farther from it, as `_move_to` would try: the fingers at both `SPOT_YAWS` (an object is set
-        down turned as it was taken), each or its half turn; the round cup at any quarter turn."""
+        farther from it and `SPOT_LIFTS` higher, as `_move_to` would try: the fingers at both
+        `SPOT_YAWS` (an object is set down turned as it was taken), each or its half turn; the
+        round cup at any quarter turn."""
         away = np.asarray(xy, dtype=float) - np.asarray(self.world.chain.base_pos[:2])
         unit = away / max(float(np.linalg.norm(away)), 1e-9)
         if self.embodiment is Embodiment.GRIPPER:
@@ -253,9 +256,10 @@ class PrimitiveAPI:
         else:
             needed = [tuple(t * math.pi / 2 for t in range(4))]
         for shift in (-SPOT_MARGIN, 0.0, SPOT_MARGIN):
-            point = np.array([*(xy + shift * unit), z])
-            if not all(any(self._reaches(point, "down", yaw) for yaw in choice) for choice in needed):
-                return False
+            for lift in SPOT_LIFTS:
+                point = np.array([*(xy + shift * unit), z + lift])
+                if not all(any(self._reaches(point, "down", yaw) for yaw in choice) for choice in needed):
+                    return False
         return True
 
     def _reaches(self, point: np.ndarray, pointing_to: str, yaw: float) -> bool:
