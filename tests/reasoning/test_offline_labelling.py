@@ -10,6 +10,7 @@ from nesycr.reasoning.offline import OfflineReasoner
 from nesycr.reasoning.offline.lifting import lift_all
 from nesycr.reasoning.offline.naming import action_name, camel
 from nesycr.reasoning.offline.roles import infer_roles, state_changes
+from nesycr.reasoning.offline.search import ground, typed_pools
 from nesycr.reasoning.protocol import CodeRequest, ObservationRequest, TransitionRequest
 from nesycr.symbolic.atoms import Atom, State
 from nesycr.symbolic.predicates import DEFAULT_PREDICATES
@@ -118,6 +119,34 @@ def test_lifting_types_objects_by_role_and_keeps_containers_constant() -> None:
     (schema,) = lift_all([op], roles)
     assert [(p.name, p.type_name) for p in schema.parameters] == [("?x1", "movable")]
     assert schema.ground(["blue_cube"]).add == {Atom("InsideOf", ("blue_cube", "toy_box")), Atom("GripperOpen")}
+
+
+def test_a_lifted_push_grounds_only_with_objects_the_demonstration_pushed() -> None:
+    """comb_high 1012 of stress grid 77003: a demonstrated sweep of a piece, lifted with the piece
+    as a `movable`, was reused to shove a fruit the demonstration had only carried."""
+    objs = ("floor", "board", "box", "piece", "apple")
+    rest = ("(FingerGripper)", "(OnTopOf board floor)", "(OnTopOf box floor)")
+    s0 = state(*rest, "(GripperClosed)", "(OnTopOf piece board)", "(OnTopOf apple floor)")
+    s1 = (s0 - state("(OnTopOf piece board)")) | state("(InsideOf piece box)")
+    s2 = (s1 - state("(GripperClosed)")) | state("(GripperOpen)", "(GripperSurrounding apple)")
+    s3 = (s2 - state("(GripperOpen)", "(GripperSurrounding apple)")) | state("(GripperClosed)", "(GripperHolding apple)")
+    s4 = (s3 - state("(OnTopOf apple floor)")) | state("(OverOf apple box)")
+    demo = (s0, s1, s2, s3, s4)
+    reasoner = OfflineReasoner()
+    ops = [
+        reasoner.label_transition(TransitionRequest(t, "t", objs, DEFAULT_PREDICATES, b, a, demonstration=demo))
+        for t, (b, a) in enumerate(zip(demo, demo[1:]), start=1)
+    ]
+    roles = infer_roles(objs, demo, state_changes(demo))
+    assert roles.pushed == {"piece"} and {"piece", "apple"} <= roles.movable
+    schemas = lift_all(ops, roles)
+    push = next(s for s in schemas if any(e.atom.predicate == "InsideOf" for e in s.effects))
+    lift = next(s for s in schemas if any(e.atom.predicate == "OverOf" for e in s.effects))
+    assert push.parameters[0].type_name == "pushed" and lift.parameters[0].type_name == "movable"
+    pools = typed_pools(roles, objs)
+    pushes = {e.atom.args[0] for op in ground(push, pools) for e in op.effects if e.atom.predicate == "InsideOf"}
+    carries = {e.atom.args[0] for op in ground(lift, pools) for e in op.effects if e.atom.predicate == "OverOf"}
+    assert pushes == {"piece"} and carries == {"piece", "apple"}
 
 
 def test_observation_translation_returns_the_reference_state_or_refuses() -> None:

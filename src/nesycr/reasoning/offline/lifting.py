@@ -3,14 +3,16 @@
 Only objects the action moves or sets down on (roles `movable` and `support`) become
 typed variables; lids, drawers, handles and containers stay constants, because which
 handle opens which lid, or which lid covers which box, is known for the demonstrated
-objects only. Variables are typed by role, never by name.
+objects only. Variables are typed by role, never by name; an object the step pushes (moves
+without the robot holding it) is typed `pushed`, so a demonstrated sweep is never reused to
+shove an object the demonstration only carried.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterable
 
-from nesycr.reasoning.offline.roles import Roles
+from nesycr.reasoning.offline.roles import Roles, operator_changes, pushed_in
 from nesycr.symbolic.operators import Operator, Parameter, Schema
 
 LIFTED_ROLES = frozenset({"movable", "support"})
@@ -20,7 +22,12 @@ def lift(operator: Operator, roles: Roles, index: int = 0) -> Schema:
     objects = list(dict.fromkeys(a for e in operator.effects for a in e.atom.args))
     lifted = [o for o in objects if roles.primary_type(o) in LIFTED_ROLES]
     binding = {o: f"?x{i + 1}" for i, o in enumerate(lifted)}
-    parameters = tuple(Parameter(binding[o], roles.primary_type(o)) for o in lifted)
+    (change,) = operator_changes([operator])
+    pushed = pushed_in(change)
+    parameters = tuple(
+        Parameter(binding[o], "pushed" if o in pushed and roles.primary_type(o) == "movable" else roles.primary_type(o))
+        for o in lifted
+    )
     return Schema(
         f"Demonstrated{index}",
         parameters,

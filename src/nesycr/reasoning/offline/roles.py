@@ -3,7 +3,8 @@
 The offline reasoner never reads what an object is called: a `movable` is something the
 end effector held or enclosed, a `handle` is something held while a lid or drawer changed,
 a `support` is something another object rested on, a `surface` a support that rests on
-nothing itself, and so on. One guess is made: when exactly one lid or drawer was never
+nothing itself, a `pushed` object one that a step moved while the robot held it neither before
+nor after (a swept piece, or a fruit a lid's opening shoved off), and so on. One guess is made: when exactly one lid or drawer was never
 moved by a handle and exactly one object plays no role at all (rests on nothing, is not
 held, opened or filled, and is not the table), that object is taken as its handle; with
 more candidates no handle is assumed, and a repair that needs one is not found.
@@ -37,6 +38,7 @@ class Roles:
     support: frozenset[str]
     surface: frozenset[str]
     handle_of: Mapping[str, str] = field(default_factory=dict)
+    pushed: frozenset[str] = frozenset()
 
     def rank(self, obj: str) -> int:
         """Position in the object list; unknown objects sort after every listed one."""
@@ -59,6 +61,7 @@ class Roles:
             "container": self.container,
             "support": self.support,
             "destination": self.support | self.container,
+            "pushed": self.pushed,
         }
 
     def primary_type(self, obj: str) -> str:
@@ -92,6 +95,17 @@ def _atoms_of(conditions: Iterable[object]) -> list[Atom]:
 
 def state_changes(states: Sequence[State]) -> list[Change]:
     return [(b & a, a - b, b - a) for b, a in itertools.pairwise(states)]
+
+
+def pushed_in(change: Change) -> set[str]:
+    """Objects one step moves (a relation of theirs changes) that the robot holds neither before nor after.
+
+    Such a move is a push: that the tool can shove this object there says nothing about an
+    object it has only carried, so a step lifted from it is reused on pushed objects only.
+    """
+    kept, added, removed = change
+    held = {a.args[0] for a in kept | added | removed if a.predicate in HOLD and a.args}
+    return {a.args[0] for a in added | removed if a.predicate in PHYSICAL and a.args} - held
 
 
 def operator_changes(operators: Iterable[Operator]) -> list[Change]:
@@ -144,6 +158,7 @@ def infer_roles(
     for obj in resting - handle - openable - container - supports:
         movable.add(obj)
     support = supports - movable - handle
+    pushed = {o for change in changes for o in pushed_in(change)} & movable
     surface = {s for s in supports - handle if s not in resting and s not in engaged and s not in openable}
     return Roles(
         order=order,
@@ -154,6 +169,7 @@ def infer_roles(
         support=frozenset(support | surface),
         surface=frozenset(surface),
         handle_of=MappingProxyType(handle_of),
+        pushed=frozenset(pushed),
     )
 
 
