@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 import pytest
+import typer.main
 from typer.testing import CliRunner
 
 from nesycr.bench.defaults import DEFAULT_EPISODE
@@ -159,3 +161,21 @@ def test_one_bench_runs_several_methods_on_the_same_scenarios_and_the_report_giv
     assert "| Combination | bench/nesycr |" in text and "| Combination | bench/no_adaptation |" in text
     split = text.split("| Run | VLM (s) | Symbolic (s) |")[1]
     assert "| bench/nesycr |" in split and "no_adaptation" not in split, "Table 13 lists the iterative methods"
+
+
+def test_every_option_help_keeps_its_square_brackets() -> None:
+    """Rich reads `[word]` in a help text as markup and drops it: `pip install 'nesycr[ray]'` showed as
+    `pip install 'nesycr'`."""
+    group = typer.main.get_command(app)
+    for name, command in group.commands.items():  # type: ignore[attr-defined]
+        bracketed = [
+            re.sub(r"\\\[", "[", param.help)
+            for param in command.params
+            if getattr(param, "help", None) and "[" in param.help
+        ]
+        if not bracketed:
+            continue
+        shown = " ".join(runner.invoke(app, [name, "--help"], terminal_width=400).output.split())
+        for text in bracketed:
+            for word in re.findall(r"\S*\[[^\]\s]+\]\S*", text):
+                assert word in shown, f"nesycr {name} --help drops {word!r}"

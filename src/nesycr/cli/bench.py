@@ -100,7 +100,7 @@ def bench_command(
         float | None, typer.Option(help="Tokens per minute the whole run may spend (input and output).")
     ] = None,
     executor: Annotated[
-        str, typer.Option(help="pool (worker processes here) or ray (Ray tasks; pip install 'nesycr[ray]').")
+        str, typer.Option(help="pool (worker processes here) or ray (Ray tasks; pip install 'nesycr\\[ray]').")
     ] = "pool",
     address: Annotated[
         str | None, typer.Option(help="With --executor ray: the cluster to join (default: start a local one).")
