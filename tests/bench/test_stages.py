@@ -181,7 +181,7 @@ def test_a_refused_operator_goes_back_to_the_method_and_the_next_program_is_kept
 
     monkeypatch.setattr(stages, "synthesise_program", synthesise)
     run = EpisodeRun(JOB)
-    spec, program = episode_module._specify_and_synthesise(run, specify, None, {}, "")
+    spec, program = episode_module.specify_and_synthesise(run, specify, None, {}, "")
     assert asked == [(), ("OpenHingeLid",)]
     assert spec is not None and spec.method == "round 2" and program is not None
     assert run.errors == [], "a refusal the world model mended is not a failure"
@@ -199,7 +199,7 @@ def test_the_same_refusal_twice_or_past_the_budget_is_the_synthesis_failure(monk
 
     monkeypatch.setattr(stages, "synthesise_program", same)
     run = EpisodeRun(JOB)
-    assert episode_module._specify_and_synthesise(run, specify, None, {}, "")[1] is None
+    assert episode_module.specify_and_synthesise(run, specify, None, {}, "")[1] is None
     assert len(calls) == 2
     assert [(e.stage, e.kind) for e in run.errors] == [("synthesis", "OperatorRefused")]
 
@@ -212,6 +212,6 @@ def test_the_same_refusal_twice_or_past_the_budget_is_the_synthesis_failure(monk
     monkeypatch.setattr(stages, "synthesise_program", fresh)
     calls.clear()
     run = EpisodeRun(JOB)
-    assert episode_module._specify_and_synthesise(run, specify, None, {}, "")[1] is None
+    assert episode_module.specify_and_synthesise(run, specify, None, {}, "")[1] is None
     assert len(calls) == episode_module.REFUSAL_ROUNDS + 1
     assert len(run.errors) == 1

@@ -80,7 +80,7 @@ class EpisodeRun:
         self.errors.append(ErrorRecord(stage=stage, kind=kind, message=message))
 
 
-def _specify_and_synthesise(
+def specify_and_synthesise(
     run: EpisodeRun,
     specify: Callable[[tuple[Refusal, ...]], TaskSpecification],
     reasoner: Reasoner,
@@ -161,7 +161,7 @@ def _execute_episode(job: EpisodeJob, limits: Limits | None, render: bool, scrat
             return stages.specify(method, replace(problem, refusals=refusals), clock)
 
         facts = scene_facts(live.world, lambda n: names.get(n, n))
-        run.specification, run.program = _specify_and_synthesise(run, specify, reasoner, views, facts)
+        run.specification, run.program = specify_and_synthesise(run, specify, reasoner, views, facts)
 
     if run.program is not None:
         with clock.measure("simulation"):
