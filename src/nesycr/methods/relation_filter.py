@@ -13,19 +13,34 @@ after it (what an action set down), the very last keyframe of the demonstration 
 before it (the scene at rest). And an object is above another without contact
 (`OverOf`) only while the robot holds it: nothing else keeps it up.
 
-On the 440 recorded reference demonstrations this changes 2 readings (affo_high episode 1,
-seed 1), and no scenario's outcome; it keeps a
-perturbed scene graph (the paper's Table 12: 10% of the relations removed, or wrong ones
-added) from turning misreadings into operators.
+Across those stretches, a relation read in one keyframe only, between two that agree without
+it (or missing from one keyframe between two that have it), is misread too, even where the
+robot handles its objects: nothing the robot does makes an object rest on or in something for
+one keyframe and leave it the next (a carried object is set down where it stays), so a fruit
+read "inside" a cylinder while the robot carries it was not. A held object may meet for one
+keyframe only what it comes from or goes to: over a box, or touching its floor, then let go
+into it. A held object is over one thing, the nearest below it: read over two, it is over
+the one it goes to (or is over) in the keyframe after, failing that the one before. And a free object at rest
+lies on or in something: read lying on nothing, its support was missed (`_rest_somewhere`).
+
+On the 440 reference demonstrations as recorded at rest, this changes 20 readings in 8
+(fruits read in and out of the hinged box while the arm works a drawer beside it, a fruit
+read on the box's body at the moment it is grasped off the lid); it keeps a perturbed scene
+graph (the paper's Table 12: 10% of the relations removed, or wrong ones added) from turning
+misreadings into operators.
 """
 
 from __future__ import annotations
 
+from collections import Counter
 from collections.abc import Sequence
 
 from nesycr.symbolic.atoms import Atom, State
 
 RELATIONS = frozenset({"OnTopOf", "InsideOf", "OverOf"})
+RESTING = frozenset({"OnTopOf", "InsideOf"})
+"""The relations that say what an object lies on or in."""
+OPENNESS = frozenset({"Open", "Closed"})
 HOLDING = frozenset({"GripperHolding", "VacuumAttached"})
 """The effector atoms that name the object the robot carries."""
 ENCLOSING = frozenset({"GripperSurrounding", "VacuumAligned"})
@@ -62,7 +77,65 @@ def steady_relations(states: Sequence[State]) -> tuple[tuple[State, ...], int]:
         for k, value in overruled:
             if not (value and relation.predicate == "OverOf" and relation.args[0] not in held[k]):
                 changed += _set(fixed[k], relation, value)
+    changed += _rest_somewhere(states, fixed, [h | a for h, a in zip(held, around, strict=True)])
+    judged = [frozenset(state) for state in fixed]
+    for relation in relations:
+        subject, partner = relation.args[0], relation.args[-1]
+        for k in range(1, len(states) - 1):
+            was, read, then = (relation in judged[j] for j in (k - 1, k, k + 1))
+            if was != then or read == was:
+                continue
+            met = _partners(judged[k - 1], subject) | _partners(judged[k + 1], subject)
+            if subject in held[k] and (relation.predicate == "OverOf" or partner in met):
+                continue
+            changed += _set(fixed[k], relation, was)
+    for k in range(len(states)):
+        for obj in held[k]:
+            over = [a for a in fixed[k] if a.predicate == "OverOf" and a.args[0] == obj]
+            for j in (k + 1, k - 1):
+                met = _partners(judged[j], obj) if 0 <= j < len(states) else set()
+                if len(over) > 1 and any(a.args[1] in met for a in over):
+                    changed += sum(_set(fixed[k], a, False) for a in over if a.args[1] not in met)
+                    break
     return tuple(frozenset(state) for state in fixed), changed
+
+
+def _rest_somewhere(states: Sequence[State], fixed: list[set[Atom]], engaged: list[set[str]]) -> int:
+    """Give an object the tool neither holds nor is around, read resting on or in nothing, what it rested
+    on in the keyframe before (the first keyframe: after) where it was free too; how many readings that adds.
+
+    A free object at rest lies on or in something, and stays where it is until something moves
+    it: read on nothing, its support was missed (with 10% of the relations dropped, three
+    keyframes in a row miss one about twice per demonstration, which no vote of neighbours
+    mends). This holds for the objects read resting somewhere in most keyframes where they are
+    free; lids and drawers hang on their joints, and an object the tool holds or is around may
+    be off its support, so they are left as read.
+    """
+    openable = {a.args[0] for state in states for a in state if a.predicate in OPENNESS}
+    objects = {x for state in states for a in state for x in a.args}
+    free = Counter(o for k in range(len(states)) for o in objects - engaged[k])
+    rests = Counter(o for k, state in enumerate(fixed) for o in {a.args[0] for a in _supports(state)} - engaged[k])
+    resting = sorted(o for o in rests if 2 * rests[o] > free[o] and o not in openable)
+    added = 0
+    for k in range(len(states)):
+        for obj in resting:
+            if obj in engaged[k] or _supports(fixed[k], obj):
+                continue
+            near = (j for j in (k - 1, k + 1) if 0 <= j < len(states) and obj not in engaged[j])
+            source = next((j for j in near if _supports(fixed[j], obj)), None)
+            if source is not None:
+                added += sum(_set(fixed[k], atom, True) for atom in _supports(fixed[source], obj))
+    return added
+
+
+def _supports(state: State | set[Atom], obj: str | None = None) -> list[Atom]:
+    """What `obj` (or any object) rests on or in."""
+    return [a for a in state if a.predicate in RESTING and (obj is None or a.args[0] == obj)]
+
+
+def _partners(state: State, subject: str) -> set[str]:
+    """What `subject` rests on, in or over in `state`."""
+    return {a.args[-1] for a in state if a.predicate in RELATIONS and a.args[0] == subject}
 
 
 WINDOW = 2
