@@ -105,11 +105,11 @@ def _rest_somewhere(states: Sequence[State], fixed: list[set[Atom]], engaged: li
     on in the keyframe before (the first keyframe: after) where it was free too; how many readings that adds.
 
     A free object at rest lies on or in something, and stays where it is until something moves
-    it: read on nothing, its support was missed (with 10% of the relations dropped, three
-    keyframes in a row miss one about twice per demonstration, which no vote of neighbours
-    mends). This holds for the objects read resting somewhere in most keyframes where they are
-    free; lids and drawers hang on their joints, and an object the tool holds or is around may
-    be off its support, so they are left as read.
+    it: read on nothing, its support was missed (with 10% of the relations dropped, three or
+    more keyframes in a row miss one in 76 of the 220 reference demonstrations, which no vote
+    of neighbours mends). This holds for the objects read resting somewhere in most keyframes
+    where they are free; lids and drawers hang on their joints, and an object the tool holds or
+    is around may be off its support, so they are left as read.
     """
     openable = {a.args[0] for state in states for a in state if a.predicate in OPENNESS}
     objects = {x for state in states for a in state for x in a.args}
