@@ -115,3 +115,12 @@ def test_a_held_object_is_over_one_thing() -> None:
     states = _states((ON,), (HELD, ON), (HELD,), (HELD, over, stray), (inside,), (inside,))
     steady, changed = steady_relations(states)
     assert changed == 1 and atoms(over) <= steady[3] and not atoms(stray) & steady[3]
+
+
+def test_a_held_handle_is_over_nothing() -> None:
+    """Noise=0.1 on vacu_high 1001 of stress grid 4669: `MoveBottomDrawerHandle`, whose only effect was
+    a stray `(not (OverOf bottom_drawer_handle left_chess_box))`, refused by the code writer."""
+    grip, stray = "(GripperHolding handle)", "(OverOf handle tray)"
+    states = _states((ON,), (grip, ON, "(Closed drawer)"), (grip, ON, stray, "(Open drawer)"), (ON, "(Open drawer)"))
+    steady, changed = steady_relations(states)
+    assert changed == 1 and not any(atoms(stray) <= s for s in steady)

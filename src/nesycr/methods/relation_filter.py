@@ -18,8 +18,9 @@ it (or missing from one keyframe between two that have it), is misread too, even
 robot handles its objects: nothing the robot does makes an object rest on or in something for
 one keyframe and leave it the next (a carried object is set down where it stays), so a fruit
 read "inside" a cylinder while the robot carries it was not. A held object may meet for one
-keyframe only what it comes from or goes to: over a box, or touching its floor, then let go
-into it. A held object is over one thing, the nearest below it: read over two, it is over
+keyframe only what it comes from or goes to (over a box, or touching its floor, then let go
+into it), and a loose one may pass over anything on its way; a handle, which moves with its
+lid or drawer, is over nothing. A held object is over one thing, the nearest below it: read over two, it is over
 the one it goes to (or is over) in the keyframe after, failing that the one before. And a free object at rest
 lies on or in something: read lying on nothing, its support was missed (`_rest_somewhere`).
 
@@ -77,7 +78,9 @@ def steady_relations(states: Sequence[State]) -> tuple[tuple[State, ...], int]:
         for k, value in overruled:
             if not (value and relation.predicate == "OverOf" and relation.args[0] not in held[k]):
                 changed += _set(fixed[k], relation, value)
-    changed += _rest_somewhere(states, fixed, [h | a for h, a in zip(held, around, strict=True)])
+    engaged = [h | a for h, a in zip(held, around, strict=True)]
+    loose = _loose_objects(states, fixed, engaged)
+    changed += _rest_somewhere(states, fixed, engaged, loose)
     judged = [frozenset(state) for state in fixed]
     for relation in relations:
         subject, partner = relation.args[0], relation.args[-1]
@@ -86,7 +89,7 @@ def steady_relations(states: Sequence[State]) -> tuple[tuple[State, ...], int]:
             if was != then or read == was:
                 continue
             met = _partners(judged[k - 1], subject) | _partners(judged[k + 1], subject)
-            if subject in held[k] and (relation.predicate == "OverOf" or partner in met):
+            if subject in held[k] and (partner in met or (relation.predicate == "OverOf" and subject in loose)):
                 continue
             changed += _set(fixed[k], relation, was)
     for k in range(len(states)):
@@ -100,25 +103,31 @@ def steady_relations(states: Sequence[State]) -> tuple[tuple[State, ...], int]:
     return tuple(frozenset(state) for state in fixed), changed
 
 
-def _rest_somewhere(states: Sequence[State], fixed: list[set[Atom]], engaged: list[set[str]]) -> int:
+def _loose_objects(states: Sequence[State], fixed: list[set[Atom]], engaged: list[set[str]]) -> list[str]:
+    """The objects read resting on or in something in most keyframes where the tool is not at them:
+    what lies loose on the scene. Lids and drawers hang on their joints, and handles on them."""
+    openable = {a.args[0] for state in states for a in state if a.predicate in OPENNESS}
+    objects = {x for state in states for a in state for x in a.args}
+    free = Counter(o for k in range(len(states)) for o in objects - engaged[k])
+    rests = Counter(o for k, state in enumerate(fixed) for o in {a.args[0] for a in _supports(state)} - engaged[k])
+    return sorted(o for o in rests if 2 * rests[o] > free[o] and o not in openable)
+
+
+def _rest_somewhere(
+    states: Sequence[State], fixed: list[set[Atom]], engaged: list[set[str]], loose: Sequence[str]
+) -> int:
     """Give an object the tool neither holds nor is around, read resting on or in nothing, what it rested
     on in the keyframe before (the first keyframe: after) where it was free too; how many readings that adds.
 
     A free object at rest lies on or in something, and stays where it is until something moves
     it: read on nothing, its support was missed (with 10% of the relations dropped, three or
     more keyframes in a row miss one in 76 of the 220 reference demonstrations, which no vote
-    of neighbours mends). This holds for the objects read resting somewhere in most keyframes
-    where they are free; lids and drawers hang on their joints, and an object the tool holds or
-    is around may be off its support, so they are left as read.
+    of neighbours mends). This holds for the `loose` objects; an object the tool holds or is
+    around may be off its support, so it is left as read.
     """
-    openable = {a.args[0] for state in states for a in state if a.predicate in OPENNESS}
-    objects = {x for state in states for a in state for x in a.args}
-    free = Counter(o for k in range(len(states)) for o in objects - engaged[k])
-    rests = Counter(o for k, state in enumerate(fixed) for o in {a.args[0] for a in _supports(state)} - engaged[k])
-    resting = sorted(o for o in rests if 2 * rests[o] > free[o] and o not in openable)
     added = 0
     for k in range(len(states)):
-        for obj in resting:
+        for obj in loose:
             if obj in engaged[k] or _supports(fixed[k], obj):
                 continue
             near = (j for j in (k - 1, k + 1) if 0 <= j < len(states) and obj not in engaged[j])
