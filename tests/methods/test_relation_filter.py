@@ -47,7 +47,7 @@ def test_a_change_that_lasts_or_that_the_robot_made_is_kept() -> None:
 
 def test_an_object_above_another_without_contact_must_be_held() -> None:
     over = "(OverOf apple toy_box)"
-    steady, changed = steady_relations(_states((over,), (over, "(GripperHolding apple)")))
+    steady, changed = steady_relations(_states((ON, over), (over, "(GripperHolding apple)"), (ON,), (ON,)))
     assert changed == 1 and atoms(over) & steady[0] == set() and atoms(over) <= steady[1]
 
 
@@ -124,3 +124,16 @@ def test_a_held_handle_is_over_nothing() -> None:
     states = _states((ON,), (grip, ON, "(Closed drawer)"), (grip, ON, stray, "(Open drawer)"), (ON, "(Open drawer)"))
     steady, changed = steady_relations(states)
     assert changed == 1 and not any(atoms(stray) <= s for s in steady)
+
+
+def test_a_handle_rests_on_in_and_over_nothing() -> None:
+    """Noise=0.1 on grip_low 4 and four more reference episodes: a wrong relation of a handle in the
+    last keyframe, which no neighbour judges, became part of the last step (`Detach...IntoBottomDrawer`)."""
+    grip, stray = "(GripperHolding handle)", "(InsideOf handle drawer)"
+    overhang = "(OnTopOf drawer handle)"
+    states = _states(
+        (ON, "(Closed drawer)"), (ON, grip, "(Closed drawer)"), (ON, grip, "(Open drawer)", overhang),
+        (ON, "(Open drawer)", overhang, stray),
+    )
+    steady, changed = steady_relations(states)
+    assert changed == 1 and not atoms(stray) & steady[-1] and atoms(overhang) <= steady[-1]

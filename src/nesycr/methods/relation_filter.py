@@ -19,9 +19,11 @@ robot handles its objects: nothing the robot does makes an object rest on or in 
 one keyframe and leave it the next (a carried object is set down where it stays), so a fruit
 read "inside" a cylinder while the robot carries it was not. A held object may meet for one
 keyframe only what it comes from or goes to (over a box, or touching its floor, then let go
-into it), and a loose one may pass over anything on its way; a handle, which moves with its
-lid or drawer, is over nothing. A held object is over one thing, the nearest below it: read over two, it is over
-the one it goes to (or is over) in the keyframe after, failing that the one before. And a free object at rest
+into it), and a loose one may pass over anything on its way. What is not loose hangs on a
+joint and rests on, in and over nothing: a handle's relation is misread wherever it is read
+(a lid or drawer keeps its own: the top drawer overhangs the bottom one's handle). A held
+object is over one thing, the nearest below it: read over two, it is over the one it goes to
+(or is over) in the keyframe after, failing that the one before. And a free object at rest
 lies on or in something: read lying on nothing, its support was missed (`_rest_somewhere`).
 
 On the 440 reference demonstrations as recorded at rest, this changes 20 readings in 8
@@ -79,6 +81,7 @@ def steady_relations(states: Sequence[State]) -> tuple[tuple[State, ...], int]:
             if not (value and relation.predicate == "OverOf" and relation.args[0] not in held[k]):
                 changed += _set(fixed[k], relation, value)
     engaged = [h | a for h, a in zip(held, around, strict=True)]
+    openable = {a.args[0] for state in states for a in state if a.predicate in OPENNESS}
     loose = _loose_objects(states, fixed, engaged)
     changed += _rest_somewhere(states, fixed, engaged, loose)
     judged = [frozenset(state) for state in fixed]
@@ -100,6 +103,10 @@ def steady_relations(states: Sequence[State]) -> tuple[tuple[State, ...], int]:
                 if len(over) > 1 and any(a.args[1] in met for a in over):
                     changed += sum(_set(fixed[k], a, False) for a in over if a.args[1] not in met)
                     break
+    hanging = {a.args[0] for state in fixed for a in state if a.predicate in RELATIONS} - set(loose)
+    for state in fixed:
+        for atom in [a for a in state if a.predicate in RELATIONS and a.args[0] in hanging - openable]:
+            changed += _set(state, atom, False)
     return tuple(frozenset(state) for state in fixed), changed
 
 
