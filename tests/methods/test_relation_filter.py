@@ -137,3 +137,10 @@ def test_a_handle_rests_on_in_and_over_nothing() -> None:
     )
     steady, changed = steady_relations(states)
     assert changed == 1 and not atoms(stray) & steady[-1] and atoms(overhang) <= steady[-1]
+
+
+def test_a_run_of_missed_supports_from_the_first_keyframe_takes_the_first_reading_after_it() -> None:
+    """Drop=0.1 on obst_medium 0: an orange read on nothing in the first four keyframes."""
+    rest = "(OnTopOf orange floor)"
+    steady, changed = steady_relations(_states((), (), (), (), *[(rest,)] * 6))
+    assert changed == 4 and all(atoms(rest) <= s for s in steady)

@@ -104,9 +104,9 @@ def steady_relations(states: Sequence[State]) -> tuple[tuple[State, ...], int]:
                     changed += sum(_set(fixed[k], a, False) for a in over if a.args[1] not in met)
                     break
     hanging = {a.args[0] for state in fixed for a in state if a.predicate in RELATIONS} - set(loose)
-    for state in fixed:
-        for atom in [a for a in state if a.predicate in RELATIONS and a.args[0] in hanging - openable]:
-            changed += _set(state, atom, False)
+    for reading in fixed:
+        for atom in [a for a in reading if a.predicate in RELATIONS and a.args[0] in hanging - openable]:
+            changed += _set(reading, atom, False)
     return tuple(frozenset(state) for state in fixed), changed
 
 
@@ -124,7 +124,8 @@ def _rest_somewhere(
     states: Sequence[State], fixed: list[set[Atom]], engaged: list[set[str]], loose: Sequence[str]
 ) -> int:
     """Give an object the tool neither holds nor is around, read resting on or in nothing, what it rested
-    on in the keyframe before (the first keyframe: after) where it was free too; how many readings that adds.
+    on in the nearest keyframe before where it was free too (where there is none, such as a run of
+    misses from the first keyframe, the nearest after); how many readings that adds.
 
     A free object at rest lies on or in something, and stays where it is until something moves
     it: read on nothing, its support was missed (with 10% of the relations dropped, three or
@@ -133,14 +134,15 @@ def _rest_somewhere(
     around may be off its support, so it is left as read.
     """
     added = 0
-    for k in range(len(states)):
-        for obj in loose:
-            if obj in engaged[k] or _supports(fixed[k], obj):
-                continue
-            near = (j for j in (k - 1, k + 1) if 0 <= j < len(states) and obj not in engaged[j])
-            source = next((j for j in near if _supports(fixed[j], obj)), None)
-            if source is not None:
-                added += sum(_set(fixed[k], atom, True) for atom in _supports(fixed[source], obj))
+    forward, backward = range(len(states)), range(len(states) - 1, -1, -1)
+    for order, step in ((forward, -1), (backward, 1)):
+        for k in order:
+            for obj in loose:
+                source = k + step
+                if obj in engaged[k] or _supports(fixed[k], obj) or not 0 <= source < len(states):
+                    continue
+                if obj not in engaged[source]:
+                    added += sum(_set(fixed[k], atom, True) for atom in _supports(fixed[source], obj))
     return added
 
 
