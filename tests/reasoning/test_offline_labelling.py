@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import pytest
 
 from nesycr.embodiment import Embodiment
@@ -129,13 +131,15 @@ def test_a_lifted_push_grounds_only_with_objects_the_demonstration_pushed() -> N
     s0 = state(*rest, "(GripperClosed)", "(OnTopOf piece board)", "(OnTopOf apple floor)")
     s1 = (s0 - state("(OnTopOf piece board)")) | state("(InsideOf piece box)")
     s2 = (s1 - state("(GripperClosed)")) | state("(GripperOpen)", "(GripperSurrounding apple)")
-    s3 = (s2 - state("(GripperOpen)", "(GripperSurrounding apple)")) | state("(GripperClosed)", "(GripperHolding apple)")
+    s3 = (s2 - state("(GripperOpen)", "(GripperSurrounding apple)")) | state(
+        "(GripperClosed)", "(GripperHolding apple)"
+    )
     s4 = (s3 - state("(OnTopOf apple floor)")) | state("(OverOf apple box)")
     demo = (s0, s1, s2, s3, s4)
     reasoner = OfflineReasoner()
     ops = [
         reasoner.label_transition(TransitionRequest(t, "t", objs, DEFAULT_PREDICATES, b, a, demonstration=demo))
-        for t, (b, a) in enumerate(zip(demo, demo[1:]), start=1)
+        for t, (b, a) in enumerate(itertools.pairwise(demo), start=1)
     ]
     roles = infer_roles(objs, demo, state_changes(demo))
     assert roles.pushed == {"piece"} and {"piece", "apple"} <= roles.movable

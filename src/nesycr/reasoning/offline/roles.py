@@ -4,10 +4,11 @@ The offline reasoner never reads what an object is called: a `movable` is someth
 end effector held or enclosed, a `handle` is something held while a lid or drawer changed,
 a `support` is something another object rested on, a `surface` a support that rests on
 nothing itself, a `pushed` object one that a step moved while the robot held it neither before
-nor after (a swept piece, or a fruit a lid's opening shoved off), and so on. One guess is made: when exactly one lid or drawer was never
-moved by a handle and exactly one object plays no role at all (rests on nothing, is not
-held, opened or filled, and is not the table), that object is taken as its handle; with
-more candidates no handle is assumed, and a repair that needs one is not found.
+nor after (a swept piece, or a fruit a lid's opening shoved off), and so on. One guess is
+made: when exactly one lid or drawer was never moved by a handle and exactly one object
+plays no role at all (rests on nothing, is not held, opened or filled, and is not the
+table), that object is taken as its handle; with more candidates no handle is assumed, and
+a repair that needs one is not found.
 Renaming every object leaves the roles, and so every decision made from them, unchanged.
 """
 
