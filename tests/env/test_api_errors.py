@@ -11,6 +11,7 @@ from nesycr.embodiment import Embodiment
 from nesycr.env.api import PrimitiveAPI
 from nesycr.env.api_spec import PRIMITIVES, primitives_for
 from nesycr.env.mujoco.world import World
+from nesycr.env.robot.kinematics import tool_rotation
 from nesycr.errors import (
     EmbodimentError,
     InvalidArgumentError,
@@ -164,6 +165,6 @@ def test_a_free_spot_must_be_reachable_up_to_2_cm_above_the_table() -> None:
     api = _api(Embodiment.GRIPPER)
     spot, resting = np.array([0.232, -0.028]), 0.536
     for yaw in (0.0, math.pi / 2):
-        assert api._reaches(np.array([*spot, resting]), "down", yaw)
-    assert not api._reaches(np.array([*spot, resting + 0.005]), "down", 0.0)
+        assert api._reaches(np.array([*spot, resting]), tool_rotation("down", yaw))
+    assert not api._reaches(np.array([*spot, resting + 0.005]), tool_rotation("down", 0.0))
     assert not api._reaches_down(spot, resting)

@@ -28,13 +28,13 @@ CLOSE_TIME = 0.3
 OPEN_TIME = 0.3
 VACUUM_TIME = 0.3
 CLEARANCE_SHARES = (1.0, 0.75, 0.5, 0.25)
+"""Above a target near the edge of the reach the full lift clearance may be out of reach: try less."""
 SPOT_YAWS = (0.0, math.pi / 2)
 SPOT_MARGIN = 0.01
 SPOT_LIFTS = (0.0, 0.01, 0.02)
 """A free table spot is one the tool reaches pointing down at either quarter yaw, with SPOT_MARGIN
 to spare towards and away from the base (the layout's reach rule, both ways), holding the object
 resting or up to 2 cm above the table: near the base a few millimetres of height decide."""
-"""Above a target near the edge of the reach the full lift clearance may be out of reach: try less."""
 SYMMETRIC_KINDS = frozenset({ObjectKind.CUBE, ObjectKind.CYLINDER, ObjectKind.PIECE})
 """Square or round footprints: a quarter turn of the hand grasps them just as well."""
 _COUNTERPART = {
@@ -258,13 +258,14 @@ class PrimitiveAPI:
         for shift in (-SPOT_MARGIN, 0.0, SPOT_MARGIN):
             for lift in SPOT_LIFTS:
                 point = np.array([*(xy + shift * unit), z + lift])
-                if not all(any(self._reaches(point, "down", yaw) for yaw in choice) for choice in needed):
+                reached = (any(self._reaches(point, tool_rotation("down", yaw)) for yaw in choice) for choice in needed)
+                if not all(reached):
                     return False
         return True
 
-    def _reaches(self, point: np.ndarray, pointing_to: str, yaw: float) -> bool:
+    def _reaches(self, point: np.ndarray, rotation: np.ndarray) -> bool:
         try:
-            self.world.chain.ik(point, tool_rotation(pointing_to, yaw), current=self.world.arm_target)
+            self.world.chain.ik(point, rotation, current=self.world.arm_target)
         except MotionError:
             return False
         return True
@@ -360,13 +361,8 @@ class PrimitiveAPI:
         self, point: np.ndarray, direction: np.ndarray, rotation: np.ndarray, wanted: float
     ) -> float:
         """The largest share of the lift clearance the arm reaches above `point` (high targets get less)."""
-        for share in CLEARANCE_SHARES:
-            try:
-                self.world.chain.ik(point - direction * wanted * share, rotation, current=self.world.arm_target)
-            except MotionError:
-                continue
-            return wanted * share
-        return 0.0
+        shares = (share for share in CLEARANCE_SHARES if self._reaches(point - direction * wanted * share, rotation))
+        return wanted * next(shares, 0.0)
 
     def _close(self) -> None:
         self.world.set_gripper_closed(True)
