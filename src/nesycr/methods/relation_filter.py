@@ -82,8 +82,8 @@ def steady_relations(states: Sequence[State]) -> tuple[tuple[State, ...], int]:
                 changed += _set(fixed[k], relation, value)
     engaged = [h | a for h, a in zip(held, around, strict=True)]
     openable = {a.args[0] for state in states for a in state if a.predicate in OPENNESS}
-    loose = _loose_objects(states, fixed, engaged)
-    changed += _rest_somewhere(states, fixed, engaged, loose)
+    loose = _loose_objects(fixed, engaged, openable)
+    changed += _rest_somewhere(fixed, engaged, loose)
     judged = [frozenset(state) for state in fixed]
     for relation in relations:
         subject, partner = relation.args[0], relation.args[-1]
@@ -110,19 +110,17 @@ def steady_relations(states: Sequence[State]) -> tuple[tuple[State, ...], int]:
     return tuple(frozenset(state) for state in fixed), changed
 
 
-def _loose_objects(states: Sequence[State], fixed: list[set[Atom]], engaged: list[set[str]]) -> list[str]:
+def _loose_objects(fixed: list[set[Atom]], engaged: list[set[str]], openable: set[str]) -> list[str]:
     """The objects read resting on or in something in most keyframes where the tool is not at them:
-    what lies loose on the scene. Lids and drawers hang on their joints, and handles on them."""
-    openable = {a.args[0] for state in states for a in state if a.predicate in OPENNESS}
-    objects = {x for state in states for a in state for x in a.args}
-    free = Counter(o for k in range(len(states)) for o in objects - engaged[k])
+    what lies loose on the scene. Lids and drawers (`openable`) hang on their joints, and handles
+    on them."""
+    objects = {x for state in fixed for a in state for x in a.args}
+    free = Counter(o for k in range(len(fixed)) for o in objects - engaged[k])
     rests = Counter(o for k, state in enumerate(fixed) for o in {a.args[0] for a in _supports(state)} - engaged[k])
     return sorted(o for o in rests if 2 * rests[o] > free[o] and o not in openable)
 
 
-def _rest_somewhere(
-    states: Sequence[State], fixed: list[set[Atom]], engaged: list[set[str]], loose: Sequence[str]
-) -> int:
+def _rest_somewhere(fixed: list[set[Atom]], engaged: list[set[str]], loose: Sequence[str]) -> int:
     """Give an object the tool neither holds nor is around, read resting on or in nothing, what it rested
     on in the nearest keyframe before where it was free too (where there is none, such as a run of
     misses from the first keyframe, the nearest after); how many readings that adds.
@@ -134,12 +132,12 @@ def _rest_somewhere(
     around may be off its support, so it is left as read.
     """
     added = 0
-    forward, backward = range(len(states)), range(len(states) - 1, -1, -1)
+    forward, backward = range(len(fixed)), range(len(fixed) - 1, -1, -1)
     for order, step in ((forward, -1), (backward, 1)):
         for k in order:
             for obj in loose:
                 source = k + step
-                if obj in engaged[k] or _supports(fixed[k], obj) or not 0 <= source < len(states):
+                if obj in engaged[k] or _supports(fixed[k], obj) or not 0 <= source < len(fixed):
                     continue
                 if obj not in engaged[source]:
                     added += sum(_set(fixed[k], atom, True) for atom in _supports(fixed[source], obj))
