@@ -37,6 +37,9 @@ RELEASE_GAP = 0.002
 RELEASE_CHECK = 10
 """A let-go object gets its robot contacts back once every tool geom is RELEASE_GAP (m) away,
 checked every RELEASE_CHECK steps."""
+JUST_WOKEN = -(1 + mujoco.mjMINAWAKE)
+"""MuJoCo's `tree_asleep` value for a tree just woken: it counts up to -1 while the tree stays
+still, and then the tree may sleep (skipped by the solver until something touches it)."""
 HELD_CONAFFINITY = 1 | FURNITURE_CONTYPE
 """A welded object keeps touching the table, free objects and furniture but not the robot
 (contype 0): the weld alone holds it. Left on, the pads or the cup pushing into the piece
@@ -77,6 +80,8 @@ class World:
         self._embodiment = Embodiment.parse(scene.embodiment)
         self.robot: RobotHandles = robot_handles(self._embodiment)
         self.chain = PandaChain(self._embodiment, base_pos=tuple(scene.spec.body(self.robot.base_body).pos))
+        scene.spec.option.enableflags |= int(mujoco.mjtEnableBit.mjENBL_SLEEP)
+        scene.spec.body(self.robot.link_bodies[0]).sleep = mujoco.mjtSleepPolicy.mjSLEEP_NEVER
         self.model = scene.spec.compile()
         self.model.opt.timestep = timestep
         self.model.opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
@@ -324,7 +329,9 @@ class World:
     def detach(self) -> None:
         """Drop the welded object, if any."""
         if self._welded is not None:
-            self.data.eq_active[self._weld_id(self.scene_object(self._welded))] = 0
+            obj = self.scene_object(self._welded)
+            self.data.eq_active[self._weld_id(obj)] = 0
+            self._restart_sleep_countdown(self.model.body(obj.body).id)
             self._released = self._welded
             self._welded = None
             self._restore_contacts()
@@ -373,6 +380,17 @@ class World:
         geoms = self._geoms[self._released]
         self.model.geom_contype[geoms], self.model.geom_conaffinity[geoms] = self._held_classes
         self._released = None
+
+    def _restart_sleep_countdown(self, body: int) -> None:
+        """Keep a just-released body awake for MuJoCo's minimum before it may sleep.
+
+        Carried still by the arm, its countdown ran out while the weld tied it to the arm's
+        island; freed, it would be put to sleep at once, in mid-air. Only an awake tree's
+        countdown is written: a sleeping tree's entry links its island's cycle.
+        """
+        tree = self.model.body_treeid[body]
+        if self.data.tree_asleep[tree] < 0:
+            self.data.tree_asleep[tree] = JUST_WOKEN
 
     def _joint_of(self, name: str) -> int:
         obj = self.scene_object(name)
