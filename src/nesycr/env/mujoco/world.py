@@ -19,7 +19,7 @@ import numpy as np
 from nesycr.embodiment import Embodiment
 from nesycr.env.film import FILM_FPS, Take, frame_interval
 from nesycr.env.geometry import segment_hits_box
-from nesycr.env.interfaces import MotionTiming, SceneObject, Segment
+from nesycr.env.interfaces import MotionTiming, ObjectKind, SceneObject, Segment
 from nesycr.env.mujoco import motion
 from nesycr.env.mujoco.bodies import FURNITURE_CONTYPE, GeomBox, set_furniture_contacts, weld_frame
 from nesycr.env.mujoco.panda import FINGER_RANGE, RobotHandles, robot_handles, weld_name
@@ -72,6 +72,26 @@ def did_you_mean(name: str, names: Sequence[str]) -> str:
     return f"; did you mean {', '.join(repr(c) for c in close)}?" if close else f"; known objects: {list(names)}"
 
 
+def _let_rest_sleep(scene: SceneLike) -> None:
+    """Switch on MuJoCo's sleeping islands: a tree still for a few steps is skipped until touched.
+
+    Most objects of a scene rest while the arm works on one, and their contacts were most of a
+    step's cost. Two kinds of tree must never sleep. The arm: a sleeping tree ignores its
+    actuators, so it would not follow its next target. What MuJoCo's rest test (speed under a
+    tolerance for a few steps) cannot tell from rest: a lid, whose damped hinge speeds up
+    from rest under its weight so slowly that it would freeze part way (an open lid 0.015 rad
+    short of its stop); and a fruit, which can balance on another fruit or a rim, an unstable
+    rest it leaves only by a slow roll (an orange was frozen on top of an apple, and the lid
+    then closed on it). A drawer's weight does not move it along its slide, so it may sleep.
+    """
+    spec = scene.spec
+    spec.option.enableflags |= int(mujoco.mjtEnableBit.mjENBL_SLEEP)
+    never = [robot_handles(Embodiment.parse(scene.embodiment)).link_bodies[0]]
+    never += [obj.body for obj in scene.objects if obj.kind in (ObjectKind.HINGE_LID, ObjectKind.FRUIT)]
+    for body in never:
+        spec.body(body).sleep = mujoco.mjtSleepPolicy.mjSLEEP_NEVER
+
+
 class World:
     """A compiled scene stepping under MuJoCo, with the robot at home and every object settled."""
 
@@ -80,8 +100,7 @@ class World:
         self._embodiment = Embodiment.parse(scene.embodiment)
         self.robot: RobotHandles = robot_handles(self._embodiment)
         self.chain = PandaChain(self._embodiment, base_pos=tuple(scene.spec.body(self.robot.base_body).pos))
-        scene.spec.option.enableflags |= int(mujoco.mjtEnableBit.mjENBL_SLEEP)
-        scene.spec.body(self.robot.link_bodies[0]).sleep = mujoco.mjtSleepPolicy.mjSLEEP_NEVER
+        _let_rest_sleep(scene)
         self.model = scene.spec.compile()
         self.model.opt.timestep = timestep
         self.model.opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
@@ -102,6 +121,7 @@ class World:
         self._tool_site = self.model.site(self.robot.tool_site).id
         self._tool_body = self.model.body(self.robot.tool_body).id
         self._link7 = self.model.body(self.robot.link7_body).id
+        self._arm_tree = int(self.model.body_treeid[self.model.body(self.robot.link_bodies[0]).id])
         self._tool_bodies = {self.model.body(b).id for b in self.robot.bodies[len(self.robot.link_bodies) + 1 :]}
         self._pads = [self.model.geom(g).id for g in self.robot.finger_pad_geoms]
         self._check_hooks: list[Callable[[World], None]] = []
@@ -288,6 +308,7 @@ class World:
         for _ in range(n):
             self._drag_handle()
             mujoco.mj_step(self.model, self.data)
+            self._keep_the_arms_island_awake()
             self._step += 1
             if self._released is not None and self._step % RELEASE_CHECK == 0:
                 self._restore_contacts()
@@ -329,9 +350,7 @@ class World:
     def detach(self) -> None:
         """Drop the welded object, if any."""
         if self._welded is not None:
-            obj = self.scene_object(self._welded)
-            self.data.eq_active[self._weld_id(obj)] = 0
-            self._restart_sleep_countdown(self.model.body(obj.body).id)
+            self.data.eq_active[self._weld_id(self.scene_object(self._welded))] = 0
             self._released = self._welded
             self._welded = None
             self._restore_contacts()
@@ -381,16 +400,19 @@ class World:
         self.model.geom_contype[geoms], self.model.geom_conaffinity[geoms] = self._held_classes
         self._released = None
 
-    def _restart_sleep_countdown(self, body: int) -> None:
-        """Keep a just-released body awake for MuJoCo's minimum before it may sleep.
+    def _keep_the_arms_island_awake(self) -> None:
+        """Whatever the arm touches or holds may sleep only MuJoCo's minimum after it is let go.
 
-        Carried still by the arm, its countdown ran out while the weld tied it to the arm's
-        island; freed, it would be put to sleep at once, in mid-air. Only an awake tree's
-        countdown is written: a sleeping tree's entry links its island's cycle.
+        MuJoCo counts each tree's still steps on its own, and sleeps a tree once it is out of
+        any island that cannot sleep. A lid or cube the arm held still would count down inside
+        the arm's island and, let go, be put to sleep at once, in mid-air. Restarting the count
+        of every tree in the arm's island at each step keeps it awake until it has fallen or
+        come to rest on its own. (Trees in an island are awake, so no sleeping tree's entry, a
+        link of its island's cycle, is written.)
         """
-        tree = self.model.body_treeid[body]
-        if self.data.tree_asleep[tree] < 0:
-            self.data.tree_asleep[tree] = JUST_WOKEN
+        island = self.data.tree_island[self._arm_tree]
+        if island >= 0:
+            self.data.tree_asleep[self.data.tree_island == island] = JUST_WOKEN
 
     def _joint_of(self, name: str) -> int:
         obj = self.scene_object(name)
