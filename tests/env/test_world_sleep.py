@@ -1,4 +1,4 @@
-"""MuJoCo's sleeping islands in the world: what rests sleeps, the arm never does, nothing hangs in mid-air."""
+"""MuJoCo's sleeping islands: what rests sleeps; the arm, lids and fruits never do; nothing hangs in mid-air."""
 
 from __future__ import annotations
 
@@ -6,6 +6,9 @@ import mujoco
 
 from nesycr.embodiment import Embodiment
 from nesycr.env.api import PrimitiveAPI
+from nesycr.env.config import SubtaskConfig
+from nesycr.env.interfaces import ObjectKind
+from nesycr.env.mujoco.scene import build_scene
 from nesycr.env.mujoco.world import World
 from tests.env.robot_test_scene import CUBE_HALF, build_tiny_scene
 
@@ -61,3 +64,25 @@ def test_an_object_held_still_and_let_go_falls_instead_of_hanging() -> None:
     world.detach()
     world.step(300)
     assert world.aabb("red_cube").mean(axis=0)[2] < 0.5 + CUBE_HALF + 0.01 < lifted
+
+
+def test_a_lid_left_near_upright_keeps_falling_instead_of_freezing() -> None:
+    """Near upright its weight turns the damped hinge slower than MuJoCo's rest tolerance."""
+    world = World(build_tiny_scene(Embodiment.GRIPPER))
+    joint = world.model.joint(world.scene_object("hinge_lid").joint).id
+    world.data.qpos[world.model.jnt_qposadr[joint]] = 1.5
+    mujoco.mj_forward(world.model, world.data)
+    world.step(1500)
+    assert world.joint_position("hinge_lid") < 1.49
+
+
+def test_fruits_and_lids_never_sleep_in_a_benchmark_scene() -> None:
+    scene = build_scene([SubtaskConfig(task="put_in_hinge", variant=0, obst_level=0, multi_level=2)], 0,
+                        Embodiment.GRIPPER)
+    world = World(scene)
+    kinds = {ObjectKind.FRUIT, ObjectKind.HINGE_LID}
+    never = [obj for obj in scene.objects if obj.kind in kinds]
+    assert len(never) >= 2
+    for obj in never:
+        tree = world.model.body_treeid[world.model.body(obj.body).id]
+        assert world.model.tree_sleep_policy[tree] == mujoco.mjtSleepPolicy.mjSLEEP_NEVER, obj.name

@@ -134,8 +134,9 @@ class World:
         self._tool_geoms = [g for g in range(self.model.ngeom) if self.model.geom_bodyid[g] in self._tool_bodies]
         self._handle: str | None = None
         self.events: list[WorldEvent] = []
-        self._aabb_cache: dict[str, np.ndarray] = {}
-        self._aabb_step = -1
+        self._box_bodies = {name: tuple(int(b) for b in np.unique(self.model.geom_bodyid[geoms]))
+                            for name, geoms in self._geoms.items()}
+        self._box_cache: dict[str, tuple[bytes, np.ndarray]] = {}
         self.data.qpos[self._arm_qpos] = HOME
         self._arm_goal = np.array(HOME, dtype=float)
         self.data.ctrl[self._arm_act] = HOME
@@ -162,15 +163,18 @@ class World:
                 from None
 
     def aabb(self, name: str) -> np.ndarray:
-        if self._aabb_step != self._step:
-            self._aabb_cache.clear()
-            self._aabb_step = self._step
-        cached = self._aabb_cache.get(name)
-        if cached is None:
-            self.scene_object(name)
-            cached = self._boxes[name](self.data)
-            self._aabb_cache[name] = cached
-        return cached.copy()
+        """The object's world box, computed again only when one of its bodies has moved.
+
+        A box is a function of its bodies' poses alone, and most objects rest (or sleep) while
+        the success checks ask for their boxes every 30 steps.
+        """
+        self.scene_object(name)
+        pose = b"".join(self.data.xpos[b].tobytes() + self.data.xquat[b].tobytes() for b in self._box_bodies[name])
+        cached = self._box_cache.get(name)
+        if cached is None or cached[0] != pose:
+            cached = (pose, self._boxes[name](self.data))
+            self._box_cache[name] = cached
+        return cached[1].copy()
 
     def linear_speed(self, name: str) -> float:
         body = self.model.body(self.scene_object(name).body).id
