@@ -76,8 +76,8 @@ def _let_rest_sleep(scene: SceneLike) -> None:
     """Switch on MuJoCo's sleeping islands: a tree still for a few steps is skipped until touched.
 
     Most objects of a scene rest while the arm works on one, and their contacts were most of a
-    step's cost. Two kinds of tree must never sleep. The arm: a sleeping tree ignores its
-    actuators, so it would not follow its next target. What MuJoCo's rest test (speed under a
+    step's cost. Three never sleep. The arm: a sleeping tree ignores its actuators, so it
+    would not follow its next target. And two that MuJoCo's rest test (speed under a
     tolerance for a few steps) cannot tell from rest: a lid, whose damped hinge speeds up
     from rest under its weight so slowly that it would freeze part way (an open lid 0.015 rad
     short of its stop); and a fruit, which can balance on another fruit or a rim, an unstable
@@ -408,8 +408,8 @@ class World:
         """Whatever the arm touches or holds may sleep only MuJoCo's minimum after it is let go.
 
         MuJoCo counts each tree's still steps on its own, and sleeps a tree once it is out of
-        any island that cannot sleep. A lid or cube the arm held still would count down inside
-        the arm's island and, let go, be put to sleep at once, in mid-air. Restarting the count
+        any island that cannot sleep. A cube the arm held still would count down inside the
+        arm's island and, let go, be put to sleep at once, in mid-air. Restarting the count
         of every tree in the arm's island at each step keeps it awake until it has fallen or
         come to rest on its own. (Trees in an island are awake, so no sleeping tree's entry, a
         link of its island's cycle, is written.)
