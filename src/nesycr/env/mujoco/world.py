@@ -40,8 +40,6 @@ checked every RELEASE_CHECK steps."""
 JUST_WOKEN = -(1 + mujoco.mjMINAWAKE)
 """MuJoCo's `tree_asleep` value for a tree just woken: it counts up to -1 while the tree stays
 still, and then the tree may sleep (skipped by the solver until something touches it)."""
-FRUIT_CHECK = 5
-"""Steps between two looks at what the fruits touch (MuJoCo sleeps a tree after 10 still steps)."""
 HELD_CONAFFINITY = 1 | FURNITURE_CONTYPE
 """A welded object keeps touching the table, free objects and furniture but not the robot
 (contype 0): the weld alone holds it. Left on, the pads or the cup pushing into the piece
@@ -422,23 +420,22 @@ class World:
         island counts anew at each step, and may sleep only once it has fallen or come to rest
         on its own. And a fruit can balance on another fruit, an unstable rest it leaves only by
         a slow roll (an orange was frozen on top of an apple, and the lid then closed on it): a
-        fruit touching anything that moves (another fruit, a lid, a cube) counts anew too, every
-        `FRUIT_CHECK` steps (fewer than MuJoCo's count, and the contacts cost a step's worth to
-        read), and sleeps only on what never moves (the table, a box). Only awake trees are
-        written: a sleeping tree's entry links its island's cycle.
+        fruit touching anything that moves (another fruit, a lid, a cube) counts anew too, and
+        sleeps only on what never moves (the table, a box). Only awake trees are written: a
+        sleeping tree's entry links its island's cycle.
         """
         islands = self.data.tree_island
         island = islands[self._arm_tree]
         if island >= 0:
             self._tree_asleep[islands == island] = JUST_WOKEN
-        if self._step % FRUIT_CHECK or not self.data.ncon or not (self._tree_asleep[self._fruit_trees] < 0).any():
-            return
-        contacts = self.data.contact
-        first, second = self._geom_tree[contacts.geom1], self._geom_tree[contacts.geom2]
-        between = (first >= 0) & (second >= 0)
-        touching = np.concatenate((first[between], second[between]))
-        fruits = touching[self._is_fruit[touching]]
-        self._tree_asleep[fruits[self._tree_asleep[fruits] < 0]] = JUST_WOKEN
+        ncon = self.data.ncon
+        if ncon and self._fruit_trees.size:
+            contacts = self.data.contact
+            first, second = self._geom_tree[contacts.geom1], self._geom_tree[contacts.geom2]
+            between = (first >= 0) & (second >= 0)
+            touching = np.concatenate((first[between], second[between]))
+            fruits = touching[self._is_fruit[touching]]
+            self._tree_asleep[fruits[self._tree_asleep[fruits] < 0]] = JUST_WOKEN
 
     def _joint_of(self, name: str) -> int:
         obj = self.scene_object(name)
