@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import mujoco
-import numpy as np
 
 from nesycr.embodiment import Embodiment
 from nesycr.env.api import PrimitiveAPI
@@ -77,35 +76,13 @@ def test_a_lid_left_near_upright_keeps_falling_instead_of_freezing() -> None:
     assert world.joint_position("hinge_lid") < 1.49
 
 
-def _hinge_scene_world() -> World:
-    config = SubtaskConfig(task="put_in_hinge", variant=0, obst_level=0, multi_level=2)
-    return World(build_scene([config], 0, Embodiment.GRIPPER))
-
-
-def test_lids_never_sleep_and_a_fruit_alone_on_the_table_does() -> None:
-    world = _hinge_scene_world()
-    lids = [obj for obj in world._scene.objects if obj.kind is ObjectKind.HINGE_LID]
-    fruits = [obj.name for obj in world._scene.objects if obj.kind is ObjectKind.FRUIT]
-    assert lids and len(fruits) >= 2
-    for lid in lids:
-        tree = world.model.body_treeid[world.model.body(lid.body).id]
-        assert world.model.tree_sleep_policy[tree] == mujoco.mjtSleepPolicy.mjSLEEP_NEVER
-    world.step(300)
-    assert all(_asleep(world, fruit) for fruit in fruits)
-
-
-def test_a_fruit_perched_on_another_stays_awake_until_it_rolls_off() -> None:
-    """A fruit on a fruit is an unstable rest, which MuJoCo's rest test would freeze."""
-    world = _hinge_scene_world()
-    below, above = [obj for obj in world._scene.objects if obj.kind is ObjectKind.FRUIT][:2]
-    top = world.aabb(below.name)[1]
-    joint = world.model.body(above.body).jntadr[0]
-    address = world.model.jnt_qposadr[joint]
-    half_height = float(np.diff(world.aabb(above.name)[:, 2])[0]) / 2
-    world.data.qpos[address : address + 3] = [*(world.aabb(below.name).mean(axis=0)[:2]), top[2] + half_height]
-    world.data.qvel[world.model.jnt_dofadr[joint] : world.model.jnt_dofadr[joint] + 6] = 0.0
-    mujoco.mj_forward(world.model, world.data)
-    for _ in range(20):
-        world.step(50)
-        on_top = world.aabb(above.name)[0][2] > top[2] - 0.01
-        assert not (on_top and _asleep(world, above.name)), "frozen on the other fruit"
+def test_fruits_and_lids_never_sleep_in_a_benchmark_scene() -> None:
+    scene = build_scene([SubtaskConfig(task="put_in_hinge", variant=0, obst_level=0, multi_level=2)], 0,
+                        Embodiment.GRIPPER)
+    world = World(scene)
+    kinds = {ObjectKind.FRUIT, ObjectKind.HINGE_LID}
+    never = [obj for obj in scene.objects if obj.kind in kinds]
+    assert len(never) >= 2
+    for obj in never:
+        tree = world.model.body_treeid[world.model.body(obj.body).id]
+        assert world.model.tree_sleep_policy[tree] == mujoco.mjtSleepPolicy.mjSLEEP_NEVER, obj.name

@@ -76,17 +76,18 @@ def _let_rest_sleep(scene: SceneLike) -> None:
     """Switch on MuJoCo's sleeping islands: a tree still for a few steps is skipped until touched.
 
     Most objects of a scene rest while the arm works on one, and their contacts were most of a
-    step's cost. Two never sleep. The arm: a sleeping tree ignores its actuators, so it would
-    not follow its next target. A lid: its damped hinge speeds up from rest under its weight
-    more slowly than MuJoCo's rest test (speed under a tolerance for a few steps) can tell from
-    rest, so it would freeze part way (an open lid 0.015 rad short of its stop). A drawer's
-    weight does not move it along its slide, so it may sleep. Fruits sleep only alone
-    (`World._keep_unsettled_awake`).
+    step's cost. Three never sleep. The arm: a sleeping tree ignores its actuators, so it
+    would not follow its next target. And two that MuJoCo's rest test (speed under a
+    tolerance for a few steps) cannot tell from rest: a lid, whose damped hinge speeds up
+    from rest under its weight so slowly that it would freeze part way (an open lid 0.015 rad
+    short of its stop); and a fruit, which can balance on another fruit or a rim, an unstable
+    rest it leaves only by a slow roll (an orange was frozen on top of an apple, and the lid
+    then closed on it). A drawer's weight does not move it along its slide, so it may sleep.
     """
     spec = scene.spec
     spec.option.enableflags |= int(mujoco.mjtEnableBit.mjENBL_SLEEP)
     never = [robot_handles(Embodiment.parse(scene.embodiment)).link_bodies[0]]
-    never += [obj.body for obj in scene.objects if obj.kind is ObjectKind.HINGE_LID]
+    never += [obj.body for obj in scene.objects if obj.kind in (ObjectKind.HINGE_LID, ObjectKind.FRUIT)]
     for body in never:
         spec.body(body).sleep = mujoco.mjtSleepPolicy.mjSLEEP_NEVER
 
@@ -105,8 +106,6 @@ class World:
         self.model.opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
         set_furniture_contacts(self.model, scene.objects)
         self.data = mujoco.MjData(self.model)
-        self._tree_asleep = self.data.tree_asleep
-        """A view of MuJoCo's persistent sleep state (the island arrays move with each step)."""
         self._objects = {obj.name: obj for obj in scene.objects}
         self._names = tuple(obj.name for obj in scene.objects)
         self._geoms = {obj.name: np.array([self.model.geom(g).id for g in obj.geoms], dtype=int)
@@ -123,12 +122,6 @@ class World:
         self._tool_body = self.model.body(self.robot.tool_body).id
         self._link7 = self.model.body(self.robot.link7_body).id
         self._arm_tree = int(self.model.body_treeid[self.model.body(self.robot.link_bodies[0]).id])
-        self._geom_tree = self.model.body_treeid[self.model.geom_bodyid]
-        self._is_fruit = np.zeros(self.model.ntree, dtype=bool)
-        for obj in scene.objects:
-            if obj.kind is ObjectKind.FRUIT:
-                self._is_fruit[self.model.body_treeid[self.model.body(obj.body).id]] = True
-        self._fruit_trees = np.flatnonzero(self._is_fruit)
         self._tool_bodies = {self.model.body(b).id for b in self.robot.bodies[len(self.robot.link_bodies) + 1 :]}
         self._pads = [self.model.geom(g).id for g in self.robot.finger_pad_geoms]
         self._check_hooks: list[Callable[[World], None]] = []
@@ -319,7 +312,7 @@ class World:
         for _ in range(n):
             self._drag_handle()
             mujoco.mj_step(self.model, self.data)
-            self._keep_unsettled_awake()
+            self._keep_the_arms_island_awake()
             self._step += 1
             if self._released is not None and self._step % RELEASE_CHECK == 0:
                 self._restore_contacts()
@@ -411,31 +404,19 @@ class World:
         self.model.geom_contype[geoms], self.model.geom_conaffinity[geoms] = self._held_classes
         self._released = None
 
-    def _keep_unsettled_awake(self) -> None:
-        """Restart the still-step count of what MuJoCo's rest test would sleep too early.
+    def _keep_the_arms_island_awake(self) -> None:
+        """Whatever the arm touches or holds may sleep only MuJoCo's minimum after it is let go.
 
         MuJoCo counts each tree's still steps on its own, and sleeps a tree once it is out of
-        any island that cannot sleep. So a cube the arm held still would count down inside the
-        arm's island and, let go, be put to sleep at once, in mid-air: whatever is in the arm's
-        island counts anew at each step, and may sleep only once it has fallen or come to rest
-        on its own. And a fruit can balance on another fruit, an unstable rest it leaves only by
-        a slow roll (an orange was frozen on top of an apple, and the lid then closed on it): a
-        fruit touching anything that moves (another fruit, a lid, a cube) counts anew too, and
-        sleeps only on what never moves (the table, a box). Only awake trees are written: a
-        sleeping tree's entry links its island's cycle.
+        any island that cannot sleep. A cube the arm held still would count down inside the
+        arm's island and, let go, be put to sleep at once, in mid-air. Restarting the count
+        of every tree in the arm's island at each step keeps it awake until it has fallen or
+        come to rest on its own. (Trees in an island are awake, so no sleeping tree's entry, a
+        link of its island's cycle, is written.)
         """
-        islands = self.data.tree_island
-        island = islands[self._arm_tree]
+        island = self.data.tree_island[self._arm_tree]
         if island >= 0:
-            self._tree_asleep[islands == island] = JUST_WOKEN
-        ncon = self.data.ncon
-        if ncon and self._fruit_trees.size:
-            contacts = self.data.contact
-            first, second = self._geom_tree[contacts.geom1], self._geom_tree[contacts.geom2]
-            between = (first >= 0) & (second >= 0)
-            touching = np.concatenate((first[between], second[between]))
-            fruits = touching[self._is_fruit[touching]]
-            self._tree_asleep[fruits[self._tree_asleep[fruits] < 0]] = JUST_WOKEN
+            self.data.tree_asleep[self.data.tree_island == island] = JUST_WOKEN
 
     def _joint_of(self, name: str) -> int:
         obj = self.scene_object(name)
