@@ -103,9 +103,9 @@ def steady_relations(states: Sequence[State]) -> tuple[tuple[State, ...], int]:
                 if len(over) > 1 and any(a.args[1] in met for a in over):
                     changed += sum(_set(fixed[k], a, False) for a in over if a.args[1] not in met)
                     break
-    hanging = {a.args[0] for state in fixed for a in state if a.predicate in RELATIONS} - set(loose)
+    hanging = {a.args[0] for state in fixed for a in state if a.predicate in RELATIONS} - set(loose) - openable
     for reading in fixed:
-        for atom in [a for a in reading if a.predicate in RELATIONS and a.args[0] in hanging - openable]:
+        for atom in [a for a in reading if a.predicate in RELATIONS and a.args[0] in hanging]:
             changed += _set(reading, atom, False)
     return tuple(frozenset(state) for state in fixed), changed
 

@@ -72,7 +72,7 @@ def did_you_mean(name: str, names: Sequence[str]) -> str:
     return f"; did you mean {', '.join(repr(c) for c in close)}?" if close else f"; known objects: {list(names)}"
 
 
-def _let_rest_sleep(scene: SceneLike) -> None:
+def _let_rest_sleep(scene: SceneLike, arm_root: str) -> None:
     """Switch on MuJoCo's sleeping islands: a tree still for a few steps is skipped until touched.
 
     Most objects of a scene rest while the arm works on one, and their contacts were most of a
@@ -86,7 +86,7 @@ def _let_rest_sleep(scene: SceneLike) -> None:
     """
     spec = scene.spec
     spec.option.enableflags |= int(mujoco.mjtEnableBit.mjENBL_SLEEP)
-    never = [robot_handles(Embodiment.parse(scene.embodiment)).link_bodies[0]]
+    never = [arm_root]
     never += [obj.body for obj in scene.objects if obj.kind in (ObjectKind.HINGE_LID, ObjectKind.FRUIT)]
     for body in never:
         spec.body(body).sleep = mujoco.mjtSleepPolicy.mjSLEEP_NEVER
@@ -100,7 +100,7 @@ class World:
         self._embodiment = Embodiment.parse(scene.embodiment)
         self.robot: RobotHandles = robot_handles(self._embodiment)
         self.chain = PandaChain(self._embodiment, base_pos=tuple(scene.spec.body(self.robot.base_body).pos))
-        _let_rest_sleep(scene)
+        _let_rest_sleep(scene, self.robot.link_bodies[0])
         self.model = scene.spec.compile()
         self.model.opt.timestep = timestep
         self.model.opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
@@ -414,9 +414,10 @@ class World:
         come to rest on its own. (Trees in an island are awake, so no sleeping tree's entry, a
         link of its island's cycle, is written.)
         """
-        island = self.data.tree_island[self._arm_tree]
+        islands = self.data.tree_island
+        island = islands[self._arm_tree]
         if island >= 0:
-            self.data.tree_asleep[self.data.tree_island == island] = JUST_WOKEN
+            self.data.tree_asleep[islands == island] = JUST_WOKEN
 
     def _joint_of(self, name: str) -> int:
         obj = self.scene_object(name)
