@@ -168,3 +168,17 @@ def test_a_free_spot_must_be_reachable_up_to_2_cm_above_the_table() -> None:
         assert api._reaches(np.array([*spot, resting]), tool_rotation("down", yaw))
     assert not api._reaches(np.array([*spot, resting + 0.005]), tool_rotation("down", 0.0))
     assert not api._reaches_down(spot, resting)
+
+
+@pytest.mark.parametrize(("embodiment", "share"), [(Embodiment.GRIPPER, 0.5), (Embodiment.SUCTION, 1.0)])
+def test_a_free_spot_is_reached_where_the_tool_holds_the_object(
+    embodiment: Embodiment, share: float, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The cup holds an object by its top: stress grid 24601's comb_high 1015 got a spot near the
+    base that the cup reached at the apple's middle but not at its top, where it set it down."""
+    api = _api(embodiment, cube_xy=(0.3, 0.0))
+    asked: list[float] = []
+    monkeypatch.setattr(api, "_reaches_down", lambda xy, z: asked.append(z) or True)
+    api.get_empty_floor_xy("red_cube")
+    box = api.get_obj_bbox("red_cube")
+    assert asked and asked == pytest.approx([0.5 + share * (box[1][2] - box[0][2])] * len(asked))

@@ -110,8 +110,11 @@ class PrimitiveAPI:
 
     def get_empty_floor_xy(self, obj_name: str) -> list[float]:
         box = self._box(obj_name)
-        centre_z = FLOOR_TOP + float(box[1, 2] - box[0, 2]) / 2.0
-        return empty_floor_xy(self.world, obj_name, box, lambda xy: self._reaches_down(xy, centre_z))
+        height = float(box[1, 2] - box[0, 2])
+        # Where the tool is while the object rests on the table: the fingers at its middle, the cup
+        # on its top. Near the base a spot reached at the middle can be out of reach at the top.
+        tool_z = FLOOR_TOP + (height if self.embodiment is Embodiment.SUCTION else height / 2.0)
+        return empty_floor_xy(self.world, obj_name, box, lambda xy: self._reaches_down(xy, tool_z))
 
     def get_obj_bbox(self, obj_name: str) -> list[list[float]]:
         return [[float(v) for v in row] for row in self._box(obj_name)]
