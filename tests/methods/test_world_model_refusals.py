@@ -88,15 +88,12 @@ def test_a_lid_knocked_ajar_is_refused_by_name_then_merged_away() -> None:
 
 
 def test_a_side_effect_beside_a_real_grasp_is_relabelled_without_it() -> None:
+    """The apple's roll is no change the grasp of the orange handled: relabelled before any refusal."""
     demo = _rolled_while_grasping()
     states, objects = tuple(demo.states), demo.objects
-    plain = build_world_model(states, objects, "do the task", OfflineReasoner())
-    grasp = plain.operators[1]
-    assert atoms("(OnTopOf apple hinge_body)") <= grasp.add
-    model = build_world_model(
-        states, objects, "do the task", OfflineReasoner(), refusals=(Refusal(grasp.name, "pretend refusal"),)
-    )
+    model = build_world_model(states, objects, "do the task", OfflineReasoner())
     assert [r.kind for r in model.repairs] == ["relabelled"]
+    assert "side effect" in model.repairs[0].reason and "apple" in model.repairs[0].reason
     relabelled = model.operators[1]
     assert not any("apple" in a.args for a in relabelled.add | relabelled.delete)
     assert atoms("(GripperHolding orange)") <= relabelled.add
@@ -109,7 +106,7 @@ def test_refusals_of_operators_the_model_does_not_have_change_nothing() -> None:
     again = build_world_model(
         states, objects, "do the task", OfflineReasoner(), refusals=(Refusal("NoSuchOperator", "x"),)
     )
-    assert again.operators == plain.operators and not again.repairs
+    assert again.operators == plain.operators and again.repairs == plain.repairs
 
 
 def test_a_lid_closed_with_no_handle_held_is_refused_then_relabelled_as_the_carry_alone() -> None:

@@ -15,8 +15,10 @@ transition labelled with a refused operator is asked again with the refusal, for
 of the robot's own action; when no other reading verifies, the transition is merged into its
 neighbour (its state is dropped, so the change joins the next action). A step the labeller
 reads as none of the robot's doing (`NoRobotAction`: an apple that rolled, a lid the arm
-brushed) is joined to its neighbour the same way, without a refusal first. Each repair is
-kept in `SymbolicWorldModel.repairs` with its reason.
+brushed) is joined to its neighbour the same way, without a refusal first. An operator that
+sets a relation between objects its step did not handle (`side_effects.brushed`: an orange a
+drawer push knocked off a lid) is asked again at once, as if refused, for the step's own
+action. Each repair is kept in `SymbolicWorldModel.repairs` with its reason.
 """
 
 from __future__ import annotations
@@ -27,6 +29,7 @@ from dataclasses import dataclass
 from nesycr.errors import UNRECOVERABLE, NoRobotAction, ReasonerError, SymbolicError
 from nesycr.methods.goal import default_goal
 from nesycr.methods.relation_filter import steady_relations
+from nesycr.methods.side_effects import brushed
 from nesycr.reasoning.protocol import GoalRequest, Image, Reasoner, TransitionRequest
 from nesycr.symbolic.atoms import Literal, State
 from nesycr.symbolic.execution import Typing, apply_effects, unmet_preconditions
@@ -175,12 +178,19 @@ class _Labeller:
         return tuple(tuple(self.images[frame]) for frame in keyframes)
 
     def label(
-        self, t: int, states: Sequence[State], keyframes: Sequence[int], refused: tuple[Operator, ...] = ()
+        self,
+        t: int,
+        states: Sequence[State],
+        keyframes: Sequence[int],
+        refused: tuple[Operator, ...] = (),
+        why: str = "",
     ) -> Operator:
+        """Name step t; with `refused`, an operator other than those, for the reason `why` (by
+        default, that the code writer could not realise them)."""
         before, after = states[t - 1], states[t]
         views = self._views(t, keyframes)
         feedback = (
-            "; ".join(f"the code writer could not realise {op.name}" for op in refused)
+            (why or "; ".join(f"the code writer could not realise {op.name}" for op in refused))
             + ": name the robot's own action in this step, leaving out what merely settled or was brushed"
             if refused
             else ""
@@ -221,6 +231,18 @@ class _Labeller:
             f"transition {t} (keyframe {keyframes[t - 1]} -> {keyframes[t]}) could not be labelled in "
             f"{self.max_tries} tries; last problem: {self.trace[-1].verdict}"
         )
+
+
+def _side_effects(op: Operator, before: State, after: State) -> str:
+    """Why `op` teaches a side effect as an effect ("" when it does not): the brushed relations it sets."""
+    taught = sorted((lit for lit in op.effects if lit.atom in brushed(before, after)), key=str)
+    if not taught:
+        return ""
+    objects = sorted({x for lit in taught for x in lit.atom.args})
+    return (
+        f"{op.name} changes {', '.join(map(str, taught))}, but the step's action held, opened or closed none "
+        f"of {', '.join(objects)}: a side effect of the demonstration (an object brushed or knocked)"
+    )
 
 
 NO_ACTION_LABEL = "(no robot action)"
@@ -274,22 +296,27 @@ def build_world_model(
             merge(NO_ACTION_LABEL, exc.reason)
             continue
         refusal = next((r for r in refusals if r.matches(op)), None)
-        if refusal is None:
+        side = _side_effects(op, kept[t - 1], kept[t])
+        if refusal is None and not side:
             operators.append(op)
             t += 1
             continue
+        reason = refusal.reason if refusal is not None else side
         try:
-            again = labeller.label(t, kept, keyframes, refused=(op,))
+            again = labeller.label(t, kept, keyframes, refused=(op,), why="" if refusal is not None else side)
+            still = _side_effects(again, kept[t - 1], kept[t])
+            if still:
+                raise ReasonerError(f"{again.name}: {still}")
         except UNRECOVERABLE:
             raise
         except ReasonerError as exc:
             why = str(exc)
         else:
-            repairs.append(ModelRepair("relabelled", keyframes[t], op.name, again.name, refusal.reason))
+            repairs.append(ModelRepair("relabelled", keyframes[t], op.name, again.name, reason))
             operators.append(again)
             t += 1
             continue
-        merge(op.name, f"{refusal.reason}; no other reading: {why}")
+        merge(op.name, f"{reason}; no other reading: {why}")
     fallback = default_goal(kept, operators)
     proposed = reasoner.propose_goal(
         GoalRequest(instruction, tuple(objects), predicates, tuple(kept), tuple(operators), fallback)
