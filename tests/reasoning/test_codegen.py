@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import ast
+import math
 
 import pytest
 
@@ -119,28 +120,26 @@ def test_closing_a_lid_brings_its_handle_onto_the_body_free_edge(embodiment: Emb
 def test_a_drawer_slides_along_the_line_to_its_handle(embodiment: Embodiment, opening: bool) -> None:
     procedure = articulate(embodiment, "bottom_drawer", "bottom_drawer_handle", opening=opening)
     calls = run(procedure, embodiment, CABINET)
-    # A closed drawer's handle is taken from the front, as the expert takes it: the tool turns to
-    # face the cabinet 9 cm over its top, above the stand 6 cm out, comes down level with the bar
-    # and glides onto it; an open one's is taken from above. The slide keeps the pointing.
-    reach = ["move_to_position"] * 4 if opening else ["move_gripper_to"]
-    names = [*reach, HOLD_HANDLE[embodiment], "move_parallel", LET_HANDLE_GO[embodiment], "move_parallel"]
+    # A closed drawer's handle is taken in front of its bar, as the expert takes it: pointing down,
+    # the tool goes 9 cm over the cabinet's top above the spot 3 cm before the bar, then straight
+    # down there, the hand along the bar; an open one's is taken onto its top. Never sideways.
+    # Let go low in front of the cabinet, the tool rises straight back to that height first.
+    reach = ["move_to_position"] * 2 if opening else ["move_gripper_to"]
+    rise = ["move_parallel"] if opening else []
+    names = [*reach, HOLD_HANDLE[embodiment], "move_parallel", LET_HANDLE_GO[embodiment], *rise, "move_parallel"]
     assert call_names(calls) == names
-    if opening:
-        high = [0.65, 0.031 - 0.06, 0.78 + 0.09]
-        assert calls[0][1][0] == pytest.approx(high) and "pointing_to" not in calls[0][2], "over the stand, down"
-        assert calls[1][1][0] == pytest.approx(high) and calls[1][2]["pointing_to"] == "right", "turned up there"
+    assert not any("pointing_to" in kwargs for _, _, kwargs in calls)
     slide = calls[len(reach) + 1]
     direction, travel = slide[1]
     assert direction == ("left" if opening else "right")
     assert travel == pytest.approx(0.85 * 0.145)
     if opening:
-        (stand,), (face,) = calls[2][1], calls[3][1]
-        assert stand == pytest.approx([0.65, 0.031 - 0.06, 0.567]), "then down, level with the bar"
-        assert face == pytest.approx([0.65, 0.031, 0.567])
-        assert calls[2][2]["pointing_to"] == calls[3][2]["pointing_to"] == slide[2]["pointing_to"] == "right"
-        assert calls[2][2]["lift_clearance"] == calls[3][2]["lift_clearance"] == 0.0
-    else:
-        assert "pointing_to" not in slide[2]
+        (high,), (stand,) = calls[0][1], calls[1][1]
+        assert high == pytest.approx([0.65, 0.031 - 0.03, 0.78 + 0.09]), "over the spot before the bar"
+        assert stand == pytest.approx([0.65, 0.031 - 0.03, 0.567]), "then down, level with the bar"
+        assert calls[0][2]["angle"] == calls[1][2]["angle"] == pytest.approx(math.pi / 2), "hand along the bar"
+        assert calls[1][2]["lift_clearance"] == 0.0
+        assert calls[5][1] == ("up", pytest.approx(0.78 + 0.09 - 0.567)), "back over the cabinet top"
 
 
 ALL_KINDS = {
@@ -305,9 +304,9 @@ def test_an_approach_reported_on_the_drawer_goes_to_the_handle_grasped_next() ->
     )
     procedure = (seen, grasp, o.open_part("bottom_drawer", "bottom_drawer_handle"))
     calls = run(procedure, G, CABINET)
-    assert call_names(calls)[:5] == [*["move_to_position"] * 4, "grasp_handle"]
-    assert calls[3][1][0] == pytest.approx([0.65, 0.031, 0.567]), "the face of the handle, not the drawer"
-    assert calls[4] == ("grasp_handle", ("bottom_drawer_handle",), {})
+    assert call_names(calls)[:3] == [*["move_to_position"] * 2, "grasp_handle"]
+    assert calls[1][1][0] == pytest.approx([0.65, 0.031 - 0.03, 0.567]), "before the handle, not the drawer"
+    assert calls[2] == ("grasp_handle", ("bottom_drawer_handle",), {})
 
 
 def test_a_handle_grasp_with_no_approach_in_the_procedure_moves_to_the_handle_first() -> None:

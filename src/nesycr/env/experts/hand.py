@@ -20,9 +20,9 @@ NEIGHBOUR_RANGE = 0.06
 FINGER_REACH = 0.05
 """Distance from the tool axis to the middle of an open finger (m)."""
 FINGER_DIRECTIONS = 8
-SIDE_YAW = math.pi / 2
-"""Pointing sideways, this yaw keeps the hand's long side level: upright it reaches 9 cm down,
-into the table under a low handle."""
+FRONT_GAP = 0.03
+"""A closed drawer's handle is held pointing down this far in front of its bar (m): well within
+the leash, with the fingers clear of the bar."""
 DROP_CLEARANCE = 0.01
 """How far above its support an object is let go (facts §3: support top + h/2 + 0.01)."""
 
@@ -115,22 +115,19 @@ class Hand:
         else:
             self.api.open_gripper()
 
-    def hold_handle(self, handle: str, pointing: str = "down") -> None:
-        """Bring the tool onto the handle, hand along the bar, and take hold of it.
+    def hold_handle(self, handle: str, facing: str | None = None) -> None:
+        """Bring the tool onto the handle pointing down, hand along the bar, and take hold of it.
 
         With the hand across the bar its long side reaches into the cabinet face or the lid
         and blocks the push, so the tool yaw is chosen here rather than by move_gripper_to.
-        Pointing sideways (at a drawer front), the tool glides level onto the bar's near face
-        from where it is (see `front_of`); the arm then stays low, below what stands on the
-        cabinet, where from above the forearm would sweep the cabinet top.
+        With `facing` (the direction from the tool to the cabinet face) the tool comes straight
+        down in front of the bar (`front_of`) instead of onto its top.
         """
-        if pointing != "down":
-            self.move_to_position(self.front_of(handle, pointing), pointing=pointing, angle=SIDE_YAW, clearance=0.0)
-        else:
+        if facing is None:
             centre = self.api.get_obj_pos(handle)
-            size = self.api.get_obj_size(handle)
-            along_x = size[0] >= size[1]
-            self.move_to_position([centre[0], centre[1], self.top(handle)], angle=math.pi / 2 if along_x else 0.0)
+            self.move_to_position([centre[0], centre[1], self.top(handle)], angle=self.bar_yaw(handle))
+        else:
+            self.move_to_position(self.front_of(handle, facing), angle=self.bar_yaw(handle), clearance=0.0)
         if self.suction:
             self.api.attach_vacuum_handle(handle)
         else:
@@ -142,11 +139,16 @@ class Hand:
         else:
             self.api.release_handle()
 
-    def front_of(self, handle: str, pointing: str, back: float = 0.0) -> list[float]:
-        """The point on the handle's face toward the robot side it is approached from, `back` before it."""
+    def front_of(self, handle: str, facing: str) -> list[float]:
+        """The point FRONT_GAP before the handle's face on the side the tool faces it from, level with the bar."""
         low, high = self.api.get_obj_bbox(handle)
-        face = low[1] - back if pointing == "right" else high[1] + back
+        face = low[1] - FRONT_GAP if facing == "right" else high[1] + FRONT_GAP
         return [(low[0] + high[0]) / 2.0, face, (low[2] + high[2]) / 2.0]
+
+    def bar_yaw(self, handle: str) -> float:
+        """The tool yaw, pointing down, that lays the hand's long side along the handle's bar."""
+        size = self.api.get_obj_size(handle)
+        return math.pi / 2 if size[0] >= size[1] else 0.0
 
     # --- perception helpers ----------------------------------------------------------------
 

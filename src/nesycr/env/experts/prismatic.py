@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from nesycr.env.experts.hand import SIDE_YAW, Hand
+from nesycr.env.experts.hand import Hand
 from nesycr.env.experts.space import open_part
 from nesycr.env.tasks.prismatic import PrismaticTask
 
@@ -15,37 +15,34 @@ TRAVEL_FRACTION = 0.85
 DROP_NOISE = 0.02
 """Half-width of the uniform xy jitter of each drop point, drawn from the expert's generator."""
 LIFT_AFTER_OPEN = 0.05
-SIDE_APPROACH = 0.06
-"""A drawer handle held from the front is approached level with it over this distance (m)."""
 CLEAR_ABOVE_CABINET = 0.09
 """Carrying height above the cabinet top: the cylinders wait there, and the usual 0.12 m rise
 above them would leave the arm's reach, so the tool rises once and glides at this height."""
 
 
-def slide_drawer(hand: Hand, handle: str, direction: str, travel: float, facing: str = "down") -> None:
-    """Hold the handle with the tool pointing `facing` (down, or at the cabinet front) and slide it.
+def slide_drawer(hand: Hand, handle: str, direction: str, travel: float, facing: str | None = None) -> None:
+    """Hold the handle pointing down and slide it; with `facing`, held in front of the bar.
 
     The closed bottom drawer's handle sits right under the cylinders waiting on the cabinet
-    top, and reached from above the forearm sweeps them off: that one is held from the front.
-    An open drawer's handle stands 12 cm out, clear of them, and is reached from above, since
-    from the front the arm would sweep through the task beside the cabinet.
+    top, and reached onto its top the wrist sweeps them off: that one is held in front of its
+    bar. Held pointing at the cabinet face instead, the hand reached 0.22 m behind the tool,
+    into the hinged box beside the cabinet, and knocked the fruit on its lid or in it (stress
+    grid 24601's comb_medium 1007; the reference's obst_high 6 was blocked by it). An open
+    drawer's handle stands 12 cm out, clear of the cylinders, and is taken onto its top.
     """
-    hand.hold_handle(handle, pointing=facing)
-    hand.slide(direction, travel, pointing=facing)
+    hand.hold_handle(handle, facing)
+    hand.slide(direction, travel)
     hand.release_handle()
 
 
-def face_the_drawer(hand: Hand, handle: str, facing: str, safe: float) -> None:
-    """Bring the tool level with the handle, a little in front of it, pointing at the cabinet.
-
-    The tool turns from down to sideways high above that spot, not on the way there: turning
-    while it crosses the task beside the cabinet, the hand swept fruit off the hinged lid.
-    """
-    stand = hand.front_of(handle, facing, back=SIDE_APPROACH)
+def above_the_front(hand: Hand, handle: str, facing: str, safe: float) -> None:
+    """Bring the tool, pointing down and along the bar, to `safe` height over the spot before the
+    handle, rising there first: from there it comes straight down in front of the cabinet."""
+    stand = hand.front_of(handle, facing)
     hand.rise_to(safe)
-    hand.move_to_position([stand[0], stand[1], safe], clearance=0.0 if hand.tool_z is not None else 0.12)
-    hand.move_to_position([stand[0], stand[1], safe], pointing=facing, angle=SIDE_YAW, clearance=0.0)
-    hand.move_to_position(stand, pointing=facing, angle=SIDE_YAW, clearance=0.0)
+    hand.move_to_position(
+        [stand[0], stand[1], safe], angle=hand.bar_yaw(handle), clearance=0.0 if hand.tool_z is not None else 0.12
+    )
 
 
 def solve_prismatic(hand: Hand, task: PrismaticTask, rng: np.random.Generator) -> None:
@@ -55,7 +52,7 @@ def solve_prismatic(hand: Hand, task: PrismaticTask, rng: np.random.Generator) -
         slide_drawer(hand, task.top_handle, task.close_direction, travel)
     safe = hand.top(task.body) + CLEAR_ABOVE_CABINET
     if task.config.obst_level >= 1:
-        face_the_drawer(hand, task.handle, task.close_direction, safe)
+        above_the_front(hand, task.handle, task.close_direction, safe)
         slide_drawer(hand, task.handle, task.open_direction, travel, task.close_direction)
         hand.slide("up", LIFT_AFTER_OPEN)
     for cylinder in task.goal_objects:

@@ -43,10 +43,8 @@ RETREAT = 0.05
 """How far the tool backs up when an operator only ends its surrounding or alignment."""
 SWEEP_DEPTH_DIVISOR = 1.3
 """A gripper approach for a push goes h / 1.3 below the top, as the reference expert's does (grasp: h / 2)."""
-HANDLE_STAND_OFF = 0.06
-"""A handle taken from the front is approached level with it over this distance (m)."""
-SIDE_YAW = "1.5707963267948966"
-"""Pointing sideways, this yaw keeps the hand's long side level, clear of the table under a low handle."""
+HANDLE_FRONT_GAP = 0.03
+"""A closed drawer's handle is held pointing down this far in front of its bar (m), as the expert does."""
 
 
 def write_program(request: CodeRequest) -> str:
@@ -269,12 +267,21 @@ class _Writer:
         obj = released or self.tool.held
         if obj is not None and obj in self.handles:
             step.lines.append(RELEASE_HANDLE[self.embodiment])
+            if self.tool.fronted is not None:
+                # Low in front of the cabinet, the next move's 12 cm rise would leave the hand
+                # under what waits on the cabinet top, and its travel would sweep it off.
+                part = self.tool.fronted
+                step.lines += [
+                    f'if not is_lid("{part}") and stand[1] != "down":',
+                    f'    rise(safe_height("{part}") - stand[0][2])',
+                ]
+                self.tool.fronted = None
         else:
             step.lines.append(RELEASE_CALL[self.embodiment])
         step.explained.add(Atom(self.family.free))
         around = read.arguments(op.add, self.family.near)
         self.tool.landed = (obj, self.tool.at) if obj is not None and self.tool.at is not None else None
-        self.tool.held, self.tool.at, self.tool.closed_empty, self.tool.facing = None, None, False, None
+        self.tool.held, self.tool.at, self.tool.closed_empty = None, None, False
         self.tool.near = around[0] if around else None
         self.tool.placed = False
 
@@ -298,24 +305,19 @@ class _Writer:
         return opened[0] if len(opened) == 1 else None
 
     def _face_handle(self, handle: str, part: str) -> list[str]:
-        """A closed drawer's handle from the front (a lid's from above), as the expert takes it: the
-        tool goes high over the stand in front of the handle, turns there to face the cabinet, comes
-        down level with the bar and glides onto it. Turning on the way, low, the hand sweeps what
-        stands beside the cabinet (a fruit on the hinged lid)."""
-        self.used.update(("is_lid", "handle_front", "turn_height"))
-        self.tool.near, self.tool.placed = handle, True
-        self.tool.facing = f'handle_front("{handle}", "{part}", 0.0)[1]'
+        """A closed drawer's handle in front of its bar (a lid's from above), as the expert takes it:
+        pointing down, the tool goes high over the spot before the handle and comes straight down
+        there, the hand along the bar. Pointing at the cabinet face instead, the hand reached
+        0.22 m behind the tool into the hinged box beside the cabinet and knocked its fruits."""
+        self.used.update(("is_lid", "handle_front", "safe_height", "bar_yaw", "rise"))
+        self.tool.near, self.tool.placed, self.tool.fronted = handle, True, part
         return [
-            f'stand = handle_front("{handle}", "{part}", {HANDLE_STAND_OFF})',
+            f'stand = handle_front("{handle}", "{part}", {HANDLE_FRONT_GAP})',
             f'if is_lid("{part}") or stand[1] == "down":',
             f'    move_gripper_to("{handle}", depth=0.0)',
             "else:",
-            f'    high = [stand[0][0], stand[0][1], turn_height("{part}")]',
-            "    move_to_position(high)",
-            f"    move_to_position(high, pointing_to=stand[1], lift_clearance=0.0, angle={SIDE_YAW})",
-            f"    move_to_position(stand[0], pointing_to=stand[1], lift_clearance=0.0, angle={SIDE_YAW})",
-            f'    move_to_position(handle_front("{handle}", "{part}", 0.0)[0], pointing_to=stand[1], '
-            f"lift_clearance=0.0, angle={SIDE_YAW})",
+            f'    move_to_position([stand[0][0], stand[0][1], safe_height("{part}")], angle=bar_yaw("{handle}"))',
+            f'    move_to_position(stand[0], lift_clearance=0.0, angle=bar_yaw("{handle}"))',
         ]
 
     def _pushed_next(self, index: int, obj: str) -> bool:
@@ -439,11 +441,10 @@ class _Writer:
         flag = "True" if closed else "False"
         self.used.update(("is_lid", "swing_target", "toward", "slide_travel"))
         towards = f'toward("{handle}", "{part}")' if closed else f'toward("{part}", "{handle}")'
-        facing = "" if self.tool.facing is None else f", pointing_to={self.tool.facing}"
         step.lines += [
             f'if is_lid("{part}"):',
             f'    move_to_position(swing_target("{part}", "{handle}", closing={flag}), lift_clearance=0.0)',
             "else:",
-            f'    move_parallel({towards}, slide_travel("{part}", "{handle}"){facing})',
+            f'    move_parallel({towards}, slide_travel("{part}", "{handle}"))',
         ]
         step.explained.add(Atom("Closed" if closed else "Open", (part,)))

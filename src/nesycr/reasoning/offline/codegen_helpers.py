@@ -228,10 +228,10 @@ def swing_target(lid, handle, closing):
 ''',
     "handle_front": '''
 def handle_front(handle, part, back):
-    """The point on a handle's face toward the robot, `back` metres before it, level with the bar, and
-    the pointing that faces it: a closed drawer's handle is taken from the front, because reaching
-    it from above the forearm sweeps off what stands on the cabinet. A part that does not slide
-    along y cannot be faced: its pointing is "down"."""
+    """The point `back` metres before a handle's face on the side toward the handle, level with the
+    bar, and the side it is faced from: a closed drawer's handle is held there pointing down,
+    because onto its top the wrist sweeps what waits on the cabinet. A part that does not slide
+    along y has no such face: its side is "down", and the point is on the handle's top."""
     side = toward(handle, part)
     low, high = get_obj_bbox(handle)
     if side == "left":
@@ -242,11 +242,17 @@ def handle_front(handle, part, back):
         return [[(low[0] + high[0]) / 2, (low[1] + high[1]) / 2, high[2]], "down"]
     return [[(low[0] + high[0]) / 2, face, (low[2] + high[2]) / 2], side]
 ''',
-    "turn_height": '''
-def turn_height(part):
-    """Where the tool turns to face a drawer: 9 cm over the tallest thing whose footprint meets the
-    drawer's and that starts below its top (its cabinet), high above what stands beside it and
-    within the arm's reach."""
+    "bar_yaw": '''
+def bar_yaw(handle):
+    """The tool yaw, pointing down, that lays the hand's long side along the handle's bar."""
+    size = get_obj_size(handle)
+    return 1.5707963267948966 if size[0] >= size[1] else 0.0
+''',
+    "safe_height": '''
+def safe_height(part):
+    """Where the tool comes down from in front of a drawer: 9 cm over the tallest thing whose
+    footprint meets the drawer's and that starts below its top (its cabinet), high above what
+    stands beside it and within the arm's reach."""
     box = get_obj_bbox(part)
     top = box[1][2]
     for name in get_obj_names():
@@ -286,7 +292,8 @@ HELPERS: Mapping[str, tuple[str, ...]] = MappingProxyType(
         "body_under": (),
         "swing_target": ("body_under",),
         "handle_front": ("toward",),
-        "turn_height": ("is_table",),
+        "bar_yaw": (),
+        "safe_height": ("is_table",),
         "slide_travel": ("main_axis",),
     }
 )

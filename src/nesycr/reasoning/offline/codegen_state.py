@@ -24,8 +24,8 @@ class ToolState:
     landed: tuple[str, str] | None = None
     """The last object let go and where it had been carried: seeing it arrive there later is no push."""
     slots: dict[str, int] = field(default_factory=dict)
-    facing: str | None = None
-    """The program expression for the side the held handle was taken from, or None: from above."""
+    fronted: str | None = None
+    """The part whose handle the tool went to in front of its bar (`stand` in the program)."""
 
 
 @dataclass
