@@ -375,6 +375,17 @@ def test_fingers_closed_on_nothing_push_from_behind_like_a_paddle() -> None:
     assert calls[2][1] == ("left", pytest.approx(0.087 + 0.009 + 0.015 + 0.02))
 
 
+def test_the_active_cup_starts_a_push_clear_of_its_3_cm_body() -> None:
+    """Started 1.5 cm off the piece, as the closed fingers do, the cup came down on it and tipped
+    it (stress grid 141421, grip_high 1003)."""
+    engage = make_op("ActivateCup", pre=("VacuumInactive",), add=("VacuumActive",), rm=("VacuumInactive",))
+    push = make_op("PushRook", add=("InsideOf white_rook left_chess_box",), rm=("OnTopOf white_rook board",))
+    calls = run((engage, push), S, TABLETOP)
+    assert call_names(calls) == ["activate_vacuum", "move_to_position", "move_parallel"]
+    assert calls[1][1][0] == pytest.approx([0.35, 0.2 + 0.009 + 0.035, 0.57 - 0.04 / 1.3])
+    assert calls[2][1] == ("left", pytest.approx(0.087 + 0.009 + 0.035 + 0.02))
+
+
 def test_a_paddle_push_the_observer_caught_half_way_is_one_push() -> None:
     close = make_op("CloseFingers", pre=("GripperOpen",), add=("GripperClosed",), rm=("GripperOpen",))
     leave = make_op("ShiftRook", pre=("GripperClosed", "OnTopOf white_rook board"), rm=("OnTopOf white_rook board",))

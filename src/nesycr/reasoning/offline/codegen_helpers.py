@@ -23,6 +23,10 @@ RELEASE_HANDLE = {Embodiment.GRIPPER: "release_handle()", Embodiment.SUCTION: "d
 
 HOLD_HEIGHT = {Embodiment.GRIPPER: "size[2] / 2", Embodiment.SUCTION: "size[2]"}
 """Height of the tool point above a held object's bottom, for setting an object down on a support."""
+PADDLE_OFF = {Embodiment.GRIPPER: "0.015", Embodiment.SUCTION: "0.035"}
+"""How far from a piece's side the tool point starts a push: the closed fingers are 2 cm thick; the
+cup's tip is 1.8 cm in radius and its body, 5 cm up, 3 cm. Started 1.5 cm off, the cup came down
+on the piece and tipped it (stress grid 141421, grip_high 1003)."""
 
 _SOURCES: dict[str, str] = {
     "rise": '''
@@ -150,15 +154,15 @@ def main_axis(a, b):
 ''',
     "paddle_start": '''
 def paddle_start(obj, goal):
-    """Behind obj as seen from goal, 1.5 cm off its side, h/1.3 below its top: where closed fingers
-    start a push."""
+    """Behind obj as seen from goal, PADDLE m off its side (clear of the tool's width), h/1.3
+    below its top: where the closed fingers or the active cup start a push."""
     pos = get_obj_pos(obj)
     aim = get_obj_pos(goal)
     size = get_obj_size(obj)
     axis = main_axis(pos, aim)
     side = 1 if aim[axis] > pos[axis] else -1
     start = [pos[0], pos[1], get_obj_bbox(obj)[1][2] - size[2] / 1.3]
-    start[axis] = pos[axis] - side * (size[axis] / 2 + 0.015)
+    start[axis] = pos[axis] - side * (size[axis] / 2 + PADDLE)
     return start
 ''',
     "paddle_angle": '''
@@ -170,12 +174,12 @@ def paddle_angle(obj, goal):
 ''',
     "paddle_travel": '''
 def paddle_travel(obj, goal):
-    """From the start behind obj to 2 cm past the goal's centre."""
+    """From the start behind obj (PADDLE m off its side) to 2 cm past the goal's centre."""
     pos = get_obj_pos(obj)
     aim = get_obj_pos(goal)
     size = get_obj_size(obj)
     axis = main_axis(pos, aim)
-    return abs(aim[axis] - pos[axis]) + size[axis] / 2 + 0.015 + 0.02
+    return abs(aim[axis] - pos[axis]) + size[axis] / 2 + PADDLE + 0.02
 ''',
     "is_lid": '''
 def is_lid(part):
@@ -302,4 +306,4 @@ HELPERS: Mapping[str, tuple[str, ...]] = MappingProxyType(
 
 def helper_source(name: str, embodiment: Embodiment) -> str:
     """The text of one helper for one end effector."""
-    return _SOURCES[name].strip("\n").replace("HOLD", HOLD_HEIGHT[embodiment])
+    return _SOURCES[name].strip("\n").replace("HOLD", HOLD_HEIGHT[embodiment]).replace("PADDLE", PADDLE_OFF[embodiment])
