@@ -235,7 +235,8 @@ class _Labeller:
 
 def _side_effects(op: Operator, before: State, after: State) -> str:
     """Why `op` teaches a side effect as an effect ("" when it does not): the brushed relations it sets."""
-    taught = sorted((lit for lit in op.effects if lit.atom in brushed(before, after)), key=str)
+    side = brushed(before, after)
+    taught = sorted((lit for lit in op.effects if lit.atom in side), key=str)
     if not taught:
         return ""
     objects = sorted({x for lit in taught for x in lit.atom.args})
