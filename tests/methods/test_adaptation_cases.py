@@ -229,3 +229,26 @@ def test_a_source_specific_step_is_replaced_by_one_with_the_same_outcome() -> No
     assert spec.converged and spec.budget_used == 1
     assert "equivalent outcome" in spec.trace[0].patch.rationale  # type: ignore[union-attr]
     assert names(spec)[2] == "MoveBlueCubeOverFloor"  # off yellow, by the library's lift-off
+
+
+def test_a_repair_longer_than_max_depth_is_found_by_the_deeper_pass() -> None:
+    # Opening the closed lid takes four actions (approach, take and swing its handle, let go).
+    target = [*HINGE_FACTS, "(Closed hinge_lid)", "(OnTopOf apple floor)", "(OnTopOf orange floor)"]
+    shallow = NeSyCR(OfflineReasoner(max_depth=2, deep_depth=2)).specify(problem(hinge_demo(), target, budget=1))
+    assert not shallow.converged and "at most 2 action(s)" in shallow.trace[0].verdict
+    deep = solve(problem(hinge_demo(), target, budget=1))
+    assert solve_with(OfflineReasoner(max_depth=2, deep_depth=4), target).procedure == deep.procedure
+
+
+def test_the_deeper_pass_never_replaces_a_repair_the_first_pass_finds() -> None:
+    target = [*HINGE_FACTS, "(Closed hinge_lid)", "(OnTopOf apple hinge_lid)", "(OnTopOf orange floor)"]
+    assert (
+        solve_with(OfflineReasoner(max_depth=4, deep_depth=8), target).procedure
+        == solve_with(OfflineReasoner(max_depth=4, deep_depth=4), target).procedure
+    )
+
+
+def solve_with(reasoner: OfflineReasoner, target: list[str]) -> TaskSpecification:
+    spec = NeSyCR(reasoner).specify(problem(hinge_demo(), target))
+    assert spec.converged
+    return spec

@@ -176,6 +176,8 @@ def test_write_code_without_the_code_writer_is_a_reasoner_error(monkeypatch: pyt
 def test_max_depth_must_be_positive() -> None:
     with pytest.raises(ReasonerError, match="max_depth"):
         OfflineReasoner(max_depth=0)
+    with pytest.raises(ReasonerError, match="deep_depth must be at least max_depth"):
+        OfflineReasoner(max_depth=4, deep_depth=3)
 
 
 def test_leaving_the_last_object_is_a_side_effect_not_a_prerequisite() -> None:

@@ -56,12 +56,17 @@ class OfflineReasoner:
     name = "offline"
     reads_images = False
 
-    def __init__(self, max_depth: int = 4, effort: int = DEFAULT_EFFORT) -> None:
+    def __init__(self, max_depth: int = 4, effort: int = DEFAULT_EFFORT, deep_depth: int = 8) -> None:
         if max_depth < 1:
             raise ReasonerError(f"max_depth must be at least 1, got {max_depth}")
+        if deep_depth < max_depth:
+            raise ReasonerError(f"deep_depth must be at least max_depth ({max_depth}), got {deep_depth}")
         if effort < 1:
             raise ReasonerError(f"effort must be at least 1 state, got {effort}")
         self.max_depth = max_depth
+        self.deep_depth = deep_depth
+        """A second pass, only when no repair of `max_depth` actions exists: a closed lid under the
+        held fruit takes eight (set the fruit down, open with the handle, let go, take it again)."""
         self.effort = effort
         self._usage: dict[str, StageUsage] = {stage: StageUsage() for stage in STAGES}
         self._labelling_roles: tuple[tuple[object, ...], Roles] | None = None
@@ -190,35 +195,41 @@ class OfflineReasoner:
         if request.failing is not None:
             seeds |= request.failing.objects
         objects = pool(roles, request.state, seeds)
-        ctx = SearchContext(
-            procedure=procedure,
-            failing=failing,
-            states=states,
-            actions=self._actions(roles, family, objects, request),
-            typing=Typing(objects=frozenset(request.objects)),
-            max_depth=self.max_depth,
-            effort=Effort(self.effort),
-        )
-        if request.failing is None:
-            found = goal_repair(ctx, request.unmet_goal)
-        else:
-            found = (
-                insertion_repair(ctx, request.violated)
-                or substitute_repair(ctx)
-                or subgoal_repair(ctx, request.violated)
+        actions = self._actions(roles, family, objects, request)
+        spent = False
+        for depth in sorted({self.max_depth, self.deep_depth}):
+            # Shallow first, over every strategy, so a short repair is never passed over for a
+            # long one that an earlier strategy happens to find first.
+            ctx = SearchContext(
+                procedure=procedure,
+                failing=failing,
+                states=states,
+                actions=actions,
+                typing=Typing(objects=frozenset(request.objects)),
+                max_depth=depth,
+                effort=Effort(self.effort),
             )
-        if found:
-            return found
+            found = self._search(ctx, request)
+            if found:
+                return found
+            spent = ctx.effort.spent
         what = (
             f"the violated preconditions {', '.join(map(str, request.violated))} of {request.failing.name}"
             if request.failing is not None
             else f"the unmet goal {', '.join(map(str, request.unmet_goal))}"
         )
-        cut = f" before the search effort of {self.effort} states ran out" if ctx.effort.spent else ""
+        cut = f" before the search effort of {self.effort} states ran out" if spent else ""
         raise ReasonerError(
-            f"no repair of at most {self.max_depth} action(s) restores {what}{cut} "
-            f"(searched over {', '.join(roles.sort(objects))}); raise max_depth or use the 'llm' reasoner"
+            f"no repair of at most {self.deep_depth} action(s) restores {what}{cut} "
+            f"(searched over {', '.join(roles.sort(objects))}); raise deep_depth or use the 'llm' reasoner"
         )
+
+    @staticmethod
+    def _search(ctx: SearchContext, request: PatchRequest) -> Repair | None:
+        if request.failing is None:
+            return goal_repair(ctx, request.unmet_goal)
+        violated = request.violated
+        return insertion_repair(ctx, violated) or substitute_repair(ctx) or subgoal_repair(ctx, violated)
 
     def _actions(self, roles: Roles, family: Family, objects: set[str], request: PatchRequest) -> tuple[Operator, ...]:
         """Library and demonstrated schemas grounded over the pool, duplicates dropped, order kept."""

@@ -11,6 +11,7 @@ import itertools
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import TYPE_CHECKING
 
+from nesycr.reasoning.offline.families import HOLD
 from nesycr.reasoning.offline.naming import action_name
 from nesycr.reasoning.offline.roles import Roles
 from nesycr.symbolic.atoms import Literal, State
@@ -45,9 +46,7 @@ def ground(
     return out
 
 
-def ground_library(
-    entries: Iterable[LibraryEntry], roles: Roles, pools: Mapping[str, Sequence[str]]
-) -> list[Operator]:
+def ground_library(entries: Iterable[LibraryEntry], roles: Roles, pools: Mapping[str, Sequence[str]]) -> list[Operator]:
     """Every library schema ground over the pools, a handle only with the lid or drawer it moves."""
     out: list[Operator] = []
     for entry in entries:
@@ -92,10 +91,14 @@ class Check:
     `unmet_preconditions`.
     """
 
-    __slots__ = ("fallback", "negative", "operator", "patterns", "positive")
+    __slots__ = ("fallback", "lets_go", "negative", "operator", "patterns", "positive")
 
     def __init__(self, operator: Operator) -> None:
         self.operator = operator
+        self.lets_go = frozenset(a.args[0] for a in operator.delete if a.predicate in HOLD and a.args) | frozenset(
+            a.args[0] for a in operator.add if a.predicate == "OverOf"
+        )
+        """The objects this action may leave over something with nothing holding them."""
         self.positive = operator.positive_preconditions
         self.negative = operator.negative_preconditions
         patterns: list[tuple[str, tuple[str | None, ...]]] = []
@@ -118,6 +121,21 @@ class Check:
                 if all(p is None or p == a for p, a in zip(pattern, args, strict=False)):
                     return False
         return not (self.fallback and unmet_preconditions(state, self.operator, typing))
+
+
+def adrift(state: State, objects: Iterable[str] | None = None) -> frozenset[str]:
+    """The objects (of `objects`, or all) over something with no tool holding them: in the air.
+
+    Symbolically a release may leave the object only `OverOf` where it was carried, though
+    physically it falls onto whatever is below: a fruit let go over the closed lid rests on
+    the lid, and opening the lid then flings it. So the search never lets an object go adrift.
+    """
+    wanted = None if objects is None else set(objects)
+    over = {a.args[0] for a in state if a.predicate == "OverOf" and (wanted is None or a.args[0] in wanted)}
+    if not over:
+        return frozenset()
+    held = {a.args[0] for a in state if a.predicate in HOLD and a.args}
+    return frozenset(over - held)
 
 
 def index_state(state: State) -> dict[str, list[tuple[str, ...]]]:
@@ -158,6 +176,7 @@ def breadth_first(
     if effort.spent:
         return None
     checks = [Check(op) for op in actions]
+    already = adrift(start)
     frontier: list[tuple[State, tuple[Operator, ...]]] = [(start, ())]
     seen = {start}
     for _ in range(max_depth):
@@ -169,6 +188,8 @@ def breadth_first(
                     continue
                 successor = apply_effects(state, check.operator)
                 if successor in seen:
+                    continue
+                if check.lets_go and not adrift(successor, check.lets_go) <= already:
                     continue
                 seen.add(successor)
                 effort.left -= 1
