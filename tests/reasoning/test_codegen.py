@@ -122,24 +122,32 @@ def test_a_drawer_slides_along_the_line_to_its_handle(embodiment: Embodiment, op
     calls = run(procedure, embodiment, CABINET)
     # A closed drawer's handle is taken in front of its bar, as the expert takes it: pointing down,
     # the tool goes 9 cm over the cabinet's top above the spot 3 cm before the bar, then straight
-    # down there, the hand along the bar; an open one's is taken onto its top. Never sideways.
-    # Let go low in front of the cabinet, the tool rises straight back to that height first.
-    reach = ["move_to_position"] * 2 if opening else ["move_gripper_to"]
-    rise = ["move_parallel"] if opening else []
-    names = [*reach, HOLD_HANDLE[embodiment], "move_parallel", LET_HANDLE_GO[embodiment], *rise, "move_parallel"]
+    # down there, the hand along the bar; an open one's is taken onto its top, coming straight down
+    # from that same height over it. Never sideways, never travelling low over the cabinet top.
+    # Let go low at the cabinet, the tool rises straight back to that height first.
+    reach = ["move_to_position"] * 2 if opening else ["move_to_position", "move_gripper_to"]
+    rise, retreat = "move_parallel", "move_parallel"
+    names = [*reach, HOLD_HANDLE[embodiment], "move_parallel", LET_HANDLE_GO[embodiment], rise, retreat]
     assert call_names(calls) == names
     assert not any("pointing_to" in kwargs for _, _, kwargs in calls)
     slide = calls[len(reach) + 1]
     direction, travel = slide[1]
     assert direction == ("left" if opening else "right")
     assert travel == pytest.approx(0.85 * 0.145)
+    safe = 0.78 + 0.09
+    (high,) = calls[0][1]
+    assert calls[0][2]["angle"] == pytest.approx(math.pi / 2), "hand along the bar"
     if opening:
-        (high,), (stand,) = calls[0][1], calls[1][1]
-        assert high == pytest.approx([0.65, 0.031 - 0.03, 0.78 + 0.09]), "over the spot before the bar"
+        (stand,) = calls[1][1]
+        assert high == pytest.approx([0.65, 0.031 - 0.03, safe]), "over the spot before the bar"
         assert stand == pytest.approx([0.65, 0.031 - 0.03, 0.567]), "then down, level with the bar"
-        assert calls[0][2]["angle"] == calls[1][2]["angle"] == pytest.approx(math.pi / 2), "hand along the bar"
+        assert calls[1][2]["angle"] == pytest.approx(math.pi / 2)
         assert calls[1][2]["lift_clearance"] == 0.0
-        assert calls[5][1] == ("up", pytest.approx(0.78 + 0.09 - 0.567)), "back over the cabinet top"
+        assert calls[5][1] == ("up", pytest.approx(safe - 0.567)), "back over the cabinet top"
+    else:
+        assert high == pytest.approx([0.65, 0.039, safe]), "over the handle's middle"
+        assert calls[1] == ("move_gripper_to", ("bottom_drawer_handle",), {"depth": 0.0}), "then straight down"
+        assert calls[5][1] == ("up", pytest.approx(safe - 0.573)), "back over the cabinet top from its top"
 
 
 ALL_KINDS = {
@@ -372,7 +380,9 @@ def test_fingers_closed_on_nothing_push_from_behind_like_a_paddle() -> None:
     start, yaw = calls[1][1][0], calls[1][2]["angle"]
     assert start == pytest.approx([0.35, 0.2 + 0.009 + 0.015, 0.57 - 0.04 / 1.3])
     assert yaw == pytest.approx(1.5707963)
-    assert calls[2][1] == ("left", pytest.approx(0.087 + 0.009 + 0.015 + 0.02))
+    # The paddle's face (1 cm ahead of the tool point) stops at the rook's back with its centre over
+    # the tray's: the expert's push, and nothing jammed against the tray's far wall.
+    assert calls[2][1] == ("left", pytest.approx(0.087 + 0.015 - 0.01))
 
 
 def test_the_active_cup_starts_a_push_clear_of_its_3_cm_body() -> None:
@@ -383,7 +393,7 @@ def test_the_active_cup_starts_a_push_clear_of_its_3_cm_body() -> None:
     calls = run((engage, push), S, TABLETOP)
     assert call_names(calls) == ["activate_vacuum", "move_to_position", "move_parallel"]
     assert calls[1][1][0] == pytest.approx([0.35, 0.2 + 0.009 + 0.035, 0.57 - 0.04 / 1.3])
-    assert calls[2][1] == ("left", pytest.approx(0.087 + 0.009 + 0.035 + 0.02))
+    assert calls[2][1] == ("left", pytest.approx(0.087 + 0.035 - 0.018)), "the cup tip's 1.8 cm radius"
 
 
 def test_a_paddle_push_the_observer_caught_half_way_is_one_push() -> None:

@@ -111,7 +111,7 @@ class _Writer:
                 step.lines.append(f'# the grasp that follows brings the tool to "{target}" from the front')
                 self.tool.near, self.tool.placed = target, False
             else:
-                step.lines.append(self._approach(index, target))
+                step.lines += self._reach_handle(index, target, grasped_at=index + 1)
         grasped = self._grasp_step(index, op, step)
         mode = self._motion_step(index, op, approached, grasped, released, step)
         if released is not None or opens or mode == "coarse":
@@ -185,7 +185,7 @@ class _Writer:
         if part is not None:
             step.lines += self._face_handle(obj, part)
         elif self.tool.near != obj or not self.tool.placed:
-            step.lines.append(self._approach(index, obj))
+            step.lines += self._reach_handle(index, obj, grasped_at=index)
         if obj in self.handles:
             step.lines.append(f'{GRASP_HANDLE[self.embodiment]}("{obj}")')
         else:
@@ -268,11 +268,11 @@ class _Writer:
         if obj is not None and obj in self.handles:
             step.lines.append(RELEASE_HANDLE[self.embodiment])
             if self.tool.fronted is not None:
-                # Low in front of the cabinet, the next move's 12 cm rise would leave the hand
-                # under what waits on the cabinet top, and its travel would sweep it off.
+                # Low at the cabinet, the next move's 12 cm rise would leave the hand under what
+                # waits on the cabinet top, and its travel would sweep it off.
                 part = self.tool.fronted
                 step.lines += [
-                    f'if not is_lid("{part}") and stand[1] != "down":',
+                    f'if not is_lid("{part}"):',
                     f'    rise(safe_height("{part}") - stand[0][2])',
                 ]
                 self.tool.fronted = None
@@ -299,10 +299,34 @@ class _Writer:
 
     def _opened_next(self, index: int, handle: str) -> str | None:
         """The part the next operator opens with `handle`, when it is a handle: taken from the front."""
+        return self._moved_next(index, handle, "Open")
+
+    def _moved_next(self, index: int, handle: str, predicate: str) -> str | None:
+        """The part the next operator makes `predicate` (Open or Closed) with `handle`, if it is a handle."""
         if handle not in self.handles or index + 1 >= len(self.procedure):
             return None
-        opened = read.arguments(self.procedure[index + 1].add, "Open")
-        return opened[0] if len(opened) == 1 else None
+        parts = read.arguments(self.procedure[index + 1].add, predicate)
+        return parts[0] if len(parts) == 1 else None
+
+    def _reach_handle(self, index: int, obj: str, *, grasped_at: int) -> list[str]:
+        """The approach to `obj`; an open drawer's handle, about to be closed, from straight above.
+
+        Its handle stands out from the cabinet and is taken onto its top, but travelling there at
+        the API's usual 12 cm over the bar, the hand swept the cylinders waiting on the cabinet top
+        off the table. So the tool first goes to the cabinet's safe height over the handle (where
+        the expert starts from), comes straight down, and rises back there after letting go.
+        """
+        part = self._moved_next(grasped_at, obj, "Closed")
+        if part is None:
+            return [self._approach(index, obj)]
+        self.used.update(("is_lid", "handle_top", "safe_height", "bar_yaw", "rise"))
+        self.tool.fronted = part
+        return [
+            f'stand = [handle_top("{obj}"), "down"]',
+            f'if not is_lid("{part}"):',
+            f'    move_to_position([stand[0][0], stand[0][1], safe_height("{part}")], angle=bar_yaw("{obj}"))',
+            self._approach(index, obj),
+        ]
 
     def _face_handle(self, handle: str, part: str) -> list[str]:
         """A closed drawer's handle in front of its bar (a lid's from above), as the expert takes it:

@@ -27,6 +27,11 @@ PADDLE_OFF = {Embodiment.GRIPPER: "0.015", Embodiment.SUCTION: "0.035"}
 """How far from a piece's side the tool point starts a push: the closed fingers are 2 cm thick; the
 cup's tip is 1.8 cm in radius and its body, 5 cm up, 3 cm. Started 1.5 cm off, the cup came down
 on the piece and tipped it (stress grid 141421, grip_high 1003)."""
+PUSH_FACE = {Embodiment.GRIPPER: "0.01", Embodiment.SUCTION: "0.018"}
+"""How far ahead of the tool point the pushing face is: half the closed fingers' 2 cm, the cup tip's
+radius. A push ends with the piece's centre over the tray's, as the expert's does; pushed 2 cm
+past it besides, a piece was jammed against the tray's far wall and into the fingers, which then
+flung it out as they opened (stress grid 173205, comb_medium 1011)."""
 
 _SOURCES: dict[str, str] = {
     "rise": '''
@@ -174,12 +179,12 @@ def paddle_angle(obj, goal):
 ''',
     "paddle_travel": '''
 def paddle_travel(obj, goal):
-    """From the start behind obj (PADDLE m off its side) to 2 cm past the goal's centre."""
+    """From the start behind obj (PADDLE m off its side) until obj's centre is over the goal's:
+    the tool's face, FACE m ahead of the tool point, then touches obj's back."""
     pos = get_obj_pos(obj)
     aim = get_obj_pos(goal)
-    size = get_obj_size(obj)
     axis = main_axis(pos, aim)
-    return abs(aim[axis] - pos[axis]) + size[axis] / 2 + PADDLE + 0.02
+    return abs(aim[axis] - pos[axis]) + PADDLE - FACE
 ''',
     "is_lid": '''
 def is_lid(part):
@@ -230,6 +235,12 @@ def swing_target(lid, handle, closing):
     target[axis] = hinge
     return target
 ''',
+    "handle_top": '''
+def handle_top(handle):
+    """The middle of a handle's top: where the tool takes it from above."""
+    low, high = get_obj_bbox(handle)
+    return [(low[0] + high[0]) / 2, (low[1] + high[1]) / 2, high[2]]
+''',
     "handle_front": '''
 def handle_front(handle, part, back):
     """The point `back` metres before a handle's face on the side toward the handle, level with the
@@ -243,7 +254,7 @@ def handle_front(handle, part, back):
     elif side == "right":
         face = low[1] - back
     else:
-        return [[(low[0] + high[0]) / 2, (low[1] + high[1]) / 2, high[2]], "down"]
+        return [handle_top(handle), "down"]
     return [[(low[0] + high[0]) / 2, face, (low[2] + high[2]) / 2], side]
 ''',
     "bar_yaw": '''
@@ -295,7 +306,8 @@ HELPERS: Mapping[str, tuple[str, ...]] = MappingProxyType(
         "is_lid": (),
         "body_under": (),
         "swing_target": ("body_under",),
-        "handle_front": ("toward",),
+        "handle_top": (),
+        "handle_front": ("toward", "handle_top"),
         "bar_yaw": (),
         "safe_height": ("is_table",),
         "slide_travel": ("main_axis",),
@@ -306,4 +318,5 @@ HELPERS: Mapping[str, tuple[str, ...]] = MappingProxyType(
 
 def helper_source(name: str, embodiment: Embodiment) -> str:
     """The text of one helper for one end effector."""
-    return _SOURCES[name].strip("\n").replace("HOLD", HOLD_HEIGHT[embodiment]).replace("PADDLE", PADDLE_OFF[embodiment])
+    text = _SOURCES[name].strip("\n").replace("HOLD", HOLD_HEIGHT[embodiment])
+    return text.replace("PADDLE", PADDLE_OFF[embodiment]).replace("FACE", PUSH_FACE[embodiment])

@@ -25,7 +25,8 @@ class ToolState:
     """The last object let go and where it had been carried: seeing it arrive there later is no push."""
     slots: dict[str, int] = field(default_factory=dict)
     fronted: str | None = None
-    """The part whose handle the tool went to in front of its bar (`stand` in the program)."""
+    """The drawer whose handle the tool came down to from the cabinet's safe height, in front of its
+    bar or onto its top (`stand` in the program): letting go, it rises back there."""
 
 
 @dataclass
