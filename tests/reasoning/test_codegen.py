@@ -137,6 +137,9 @@ def test_a_drawer_slides_along_the_line_to_its_handle(embodiment: Embodiment, op
     safe = 0.78 + 0.09
     (high,) = calls[0][1]
     assert calls[0][2]["angle"] == pytest.approx(math.pi / 2), "hand along the bar"
+    # Risen from the table's top to there before it travels: wherever the last step left it, it
+    # crosses the cabinet top above what waits there, not on a slope through it.
+    assert calls[0][2]["lift_clearance"] == pytest.approx(safe - 0.5)
     if opening:
         (stand,) = calls[1][1]
         assert high == pytest.approx([0.65, 0.031 - 0.03, safe]), "over the spot before the bar"

@@ -280,6 +280,16 @@ def safe_height(part):
             top = max(top, other[1][2])
     return top + 0.09
 ''',
+    "climb": '''
+def climb(part):
+    """How far the tool rises before it travels to a drawer's safe height: from the table's top to
+    there, so that wherever the last step left it (low on the board after a push, say) it crosses
+    the cabinet top above what waits there, as the expert does, not on a slope through it."""
+    for name in get_obj_names():
+        if is_table(name):
+            return safe_height(part) - get_obj_bbox(name)[1][2]
+    return safe_height(part)
+''',
     "slide_travel": '''
 def slide_travel(drawer, handle):
     """0.85 of the drawer's depth along the line from its centre to its handle."""
@@ -310,6 +320,7 @@ HELPERS: Mapping[str, tuple[str, ...]] = MappingProxyType(
         "handle_front": ("toward", "handle_top"),
         "bar_yaw": (),
         "safe_height": ("is_table",),
+        "climb": ("is_table", "safe_height"),
         "slide_travel": ("main_axis",),
     }
 )
