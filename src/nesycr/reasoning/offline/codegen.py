@@ -84,8 +84,9 @@ class _Writer:
         return f"rise({offset})"
 
     def _closure(self) -> set[str]:
+        """The helpers used and all they call: a helper is defined after those it calls."""
         names = set(self.used)
-        for name in HELPERS:
+        for name in reversed(HELPERS):
             if name in names:
                 names.update(HELPERS[name])
         return names
@@ -231,7 +232,7 @@ class _Writer:
             if read.relates(relations, near):
                 goal = read.goal_of(op, near, relations, allow_over=False)
                 if not self.tool.placed:
-                    step.lines.append(self._approach(index, near, pushing=True))
+                    step.lines += self._approach(index, near, pushing=True)
                 step.lines.append(self._push_line(near, goal))
                 return "push"
             return None
@@ -287,7 +288,15 @@ class _Writer:
 
     # -- motions -----------------------------------------------------------------------
 
-    def _approach(self, index: int, obj: str, *, pushing: bool = False) -> str:
+    def _approach(self, index: int, obj: str, *, pushing: bool = False) -> list[str]:
+        """The tool to `obj`; to an object set high (on the cabinet top, say), from over it.
+
+        The API's move rises 12 cm where the tool is and travels to 12 cm over the target: from
+        low on the board, to a cylinder waiting on the cabinet top, that travel climbed on a
+        slope through the other cylinders and threw one off the table (stress grid 112358,
+        affo_high 1009). So the tool first rises from the table's top to 9 cm over such an
+        object, travels there, and comes straight down, as the expert does.
+        """
         self.tool.near, self.tool.placed = obj, True
         if obj in self.handles or self.embodiment is Embodiment.SUCTION:
             depth = "0.0"
@@ -295,7 +304,11 @@ class _Writer:
             depth = f'get_obj_size("{obj}")[2] / {SWEEP_DEPTH_DIVISOR}'
         else:
             depth = f'get_obj_size("{obj}")[2] / 2'
-        return f'move_gripper_to("{obj}", depth={depth})'
+        approach = f'move_gripper_to("{obj}", depth={depth})'
+        if obj in self.handles:
+            return [approach]
+        self.used.add("come_over")
+        return [f'come_over("{obj}")', approach]
 
     def _opened_next(self, index: int, handle: str) -> str | None:
         """The part the next operator opens with `handle`, when it is a handle: taken from the front."""
@@ -318,7 +331,7 @@ class _Writer:
         """
         part = self._moved_next(grasped_at, obj, "Closed")
         if part is None:
-            return [self._approach(index, obj)]
+            return self._approach(index, obj)
         self.used.update(("is_lid", "handle_top", "safe_height", "climb", "bar_yaw", "rise"))
         self.tool.fronted = part
         return [
@@ -326,7 +339,7 @@ class _Writer:
             f'if not is_lid("{part}"):',
             f'    move_to_position([stand[0][0], stand[0][1], safe_height("{part}")], lift_clearance=climb("{part}"),',
             f'                     angle=bar_yaw("{obj}"))',
-            self._approach(index, obj),
+            *self._approach(index, obj),
         ]
 
     def _face_handle(self, handle: str, part: str) -> list[str]:

@@ -280,15 +280,37 @@ def safe_height(part):
             top = max(top, other[1][2])
     return top + 0.09
 ''',
+    "table_top": '''
+def table_top():
+    """The height of the table's top."""
+    for name in get_obj_names():
+        if is_table(name):
+            return get_obj_bbox(name)[1][2]
+    return 0.0
+''',
     "climb": '''
 def climb(part):
     """How far the tool rises before it travels to a drawer's safe height: from the table's top to
     there, so that wherever the last step left it (low on the board after a push, say) it crosses
     the cabinet top above what waits there, as the expert does, not on a slope through it."""
-    for name in get_obj_names():
-        if is_table(name):
-            return safe_height(part) - get_obj_bbox(name)[1][2]
-    return safe_height(part)
+    return safe_height(part) - table_top()
+''',
+    "come_over": '''
+def come_over(obj):
+    """Bring the tool over an object set higher than the move's usual 12 cm rise clears from the
+    table (on the cabinet top, say), rising from the table's top first: 9 cm over its top, or as
+    high as the arm reaches there; where even 3 cm is out of reach, the usual approach does."""
+    low, high = get_obj_bbox(obj)
+    base = table_top()
+    if high[2] <= base + 0.12:
+        return
+    for above in [0.09, 0.06, 0.03]:
+        try:
+            move_to_position([(low[0] + high[0]) / 2, (low[1] + high[1]) / 2, high[2] + above],
+                             lift_clearance=high[2] + above - base)
+            return
+        except MotionError:
+            pass
 ''',
     "slide_travel": '''
 def slide_travel(drawer, handle):
@@ -320,7 +342,9 @@ HELPERS: Mapping[str, tuple[str, ...]] = MappingProxyType(
         "handle_front": ("toward", "handle_top"),
         "bar_yaw": (),
         "safe_height": ("is_table",),
-        "climb": ("is_table", "safe_height"),
+        "table_top": ("is_table",),
+        "climb": ("safe_height", "table_top"),
+        "come_over": ("table_top",),
         "slide_travel": ("main_axis",),
     }
 )
