@@ -320,14 +320,22 @@ class _Writer:
         part = self._moved_next(grasped_at, obj, "Closed")
         if part is None:
             return [self._approach(index, obj)]
-        self.used.update(("is_lid", "handle_top", "safe_height", "climb", "bar_yaw", "rise"))
+        self.used.update(("is_lid", "handle_top", "rise"))
         self.tool.fronted = part
         return [
             f'stand = [handle_top("{obj}"), "down"]',
             f'if not is_lid("{part}"):',
-            f'    move_to_position([stand[0][0], stand[0][1], safe_height("{part}")], lift_clearance=climb("{part}"),',
-            f'                     angle=bar_yaw("{obj}"))',
+            *self._over_stand(obj, part),
             self._approach(index, obj),
+        ]
+
+    def _over_stand(self, handle: str, part: str) -> list[str]:
+        """The move (indented under its `if`) to the cabinet's safe height over `stand`, risen to
+        from the table's top first, the hand along the bar: the tool comes straight down from there."""
+        self.used.update(("safe_height", "climb", "bar_yaw"))
+        return [
+            f'    move_to_position([stand[0][0], stand[0][1], safe_height("{part}")], lift_clearance=climb("{part}"),',
+            f'                     angle=bar_yaw("{handle}"))',
         ]
 
     def _face_handle(self, handle: str, part: str) -> list[str]:
@@ -335,15 +343,14 @@ class _Writer:
         pointing down, the tool goes high over the spot before the handle and comes straight down
         there, the hand along the bar. Pointing at the cabinet face instead, the hand reached
         0.22 m behind the tool into the hinged box beside the cabinet and knocked its fruits."""
-        self.used.update(("is_lid", "handle_front", "safe_height", "climb", "bar_yaw", "rise"))
+        self.used.update(("is_lid", "handle_front", "rise"))
         self.tool.near, self.tool.placed, self.tool.fronted = handle, True, part
         return [
             f'stand = handle_front("{handle}", "{part}", {HANDLE_FRONT_GAP})',
             f'if is_lid("{part}") or stand[1] == "down":',
             f'    move_gripper_to("{handle}", depth=0.0)',
             "else:",
-            f'    move_to_position([stand[0][0], stand[0][1], safe_height("{part}")], lift_clearance=climb("{part}"),',
-            f'                     angle=bar_yaw("{handle}"))',
+            *self._over_stand(handle, part),
             f'    move_to_position(stand[0], lift_clearance=0.0, angle=bar_yaw("{handle}"))',
         ]
 

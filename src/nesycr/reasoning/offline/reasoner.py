@@ -196,6 +196,7 @@ class OfflineReasoner:
             seeds |= request.failing.objects
         objects = pool(roles, request.state, seeds)
         actions = self._actions(roles, family, objects, request)
+        typing = Typing(objects=frozenset(request.objects))
         spent = False
         for depth in sorted({self.max_depth, self.deep_depth}):
             # Shallow first, over every strategy, so a short repair is never passed over for a
@@ -205,7 +206,7 @@ class OfflineReasoner:
                 failing=failing,
                 states=states,
                 actions=actions,
-                typing=Typing(objects=frozenset(request.objects)),
+                typing=typing,
                 max_depth=depth,
                 effort=Effort(self.effort),
             )

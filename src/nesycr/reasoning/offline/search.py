@@ -46,7 +46,9 @@ def ground(
     return out
 
 
-def ground_library(entries: Iterable[LibraryEntry], roles: Roles, pools: Mapping[str, Sequence[str]]) -> list[Operator]:
+def ground_library(
+    entries: Iterable[LibraryEntry], roles: Roles, pools: Mapping[str, Sequence[str]]
+) -> list[Operator]:
     """Every library schema ground over the pools, a handle only with the lid or drawer it moves."""
     out: list[Operator] = []
     for entry in entries:
