@@ -10,7 +10,7 @@ scene, `InvalidArgumentError` for a bad argument. Nothing is a silent no-op.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -20,6 +20,7 @@ from nesycr.embodiment import Embodiment
 from nesycr.env.api_rules import empty_floor_xy, finger_hits, refusal
 from nesycr.env.api_spec import MOVE_DIRECTIONS, primitives_for
 from nesycr.env.interfaces import MotionTiming, ObjectKind, RobotWorld, Segment
+from nesycr.env.objects import ROUND_FRUITS
 from nesycr.env.robot.kinematics import approach_direction, check_pointing, tool_rotation, tool_yaw
 from nesycr.env.rules import FLOOR_TOP
 from nesycr.errors import EmbodimentError, InvalidArgumentError, MotionError
@@ -37,6 +38,8 @@ to spare towards and away from the base (the layout's reach rule, both ways), ho
 resting or up to 2 cm above the table: near the base a few millimetres of height decide."""
 SYMMETRIC_KINDS = frozenset({ObjectKind.CUBE, ObjectKind.CYLINDER, ObjectKind.PIECE})
 """Square or round footprints: a quarter turn of the hand grasps them just as well."""
+ROUND_TURNS = (math.pi / 4, math.pi / 2, 3 * math.pi / 4)
+"""A cylinder standing or a round fruit is grasped alike at any yaw: these turns of it are tried too."""
 _COUNTERPART = {
     "open_gripper": "deactivate_vacuum",
     "close_gripper": "activate_vacuum",
@@ -146,9 +149,9 @@ class PrimitiveAPI:
         axis = int(np.argmax(np.abs(direction)))
         centre, half = box.mean(axis=0), (box[1] - box[0]) / 2.0
         target = centre + (depth - half[axis]) * direction
-        angle = self._grasp_yaw(obj_name, box, target) if self.embodiment is Embodiment.GRIPPER \
-            and pointing_to == "down" else 0.0
-        self._move_to(target, pointing_to, 0.12, angle)
+        angles = self._grasp_yaws(obj_name, box, target) if self.embodiment is Embodiment.GRIPPER \
+            and pointing_to == "down" else (0.0,)
+        self._move_to(target, pointing_to, 0.12, angles)
         self._record("move_gripper_to", obj_name=obj_name, depth=depth, pointing_to=pointing_to)
 
     def move_to_position(
@@ -164,7 +167,7 @@ class PrimitiveAPI:
         clearance = _number(lift_clearance, "lift_clearance")
         if clearance < 0.0:
             raise InvalidArgumentError(f"lift_clearance must be >= 0, got {lift_clearance!r}")
-        self._move_to(target, pointing_to, clearance, _number(angle, "angle"))
+        self._move_to(target, pointing_to, clearance, (_number(angle, "angle"),))
         self._record("move_to_position", pos=[float(v) for v in target], pointing_to=pointing_to,
                      lift_clearance=clearance, angle=float(angle))
 
@@ -250,8 +253,9 @@ class PrimitiveAPI:
     def _reaches_down(self, xy: np.ndarray, z: float) -> bool:
         """Whether the tool reaches (x, y, z) pointing down, also `SPOT_MARGIN` nearer to the base and
         farther from it and `SPOT_LIFTS` higher, as `_move_to` would try: the fingers at both
-        `SPOT_YAWS` (an object is set down turned as it was taken), each or its half turn; the
-        round cup at any quarter turn."""
+        `SPOT_YAWS` (an object is set down turned as it was taken, a round one may be taken again at
+        them), each or its half turn; the round cup at any quarter turn. Reach is judged from the
+        IK's fixed seeds: the arm may come back to the spot from anywhere."""
         away = np.asarray(xy, dtype=float) - np.asarray(self.world.chain.base_pos[:2])
         unit = away / max(float(np.linalg.norm(away)), 1e-9)
         if self.embodiment is Embodiment.GRIPPER:
@@ -261,14 +265,19 @@ class PrimitiveAPI:
         for shift in (-SPOT_MARGIN, 0.0, SPOT_MARGIN):
             for lift in SPOT_LIFTS:
                 point = np.array([*(xy + shift * unit), z + lift])
-                reached = (any(self._reaches(point, tool_rotation("down", yaw)) for yaw in choice) for choice in needed)
+                reached = (
+                    any(self._reaches(point, tool_rotation("down", yaw), fixed_seeds=True) for yaw in choice)
+                    for choice in needed
+                )
                 if not all(reached):
                     return False
         return True
 
-    def _reaches(self, point: np.ndarray, rotation: np.ndarray) -> bool:
+    def _reaches(self, point: np.ndarray, rotation: np.ndarray, *, fixed_seeds: bool = False) -> bool:
+        """Whether the IK reaches the pose; with `fixed_seeds`, from the seeds every later solve also
+        tries, so the answer holds wherever the arm will be when it comes to the pose."""
         try:
-            self.world.chain.ik(point, rotation, current=self.world.arm_target)
+            self.world.chain.ik(point, rotation, current=None if fixed_seeds else self.world.arm_target)
         except MotionError:
             return False
         return True
@@ -285,15 +294,27 @@ class PrimitiveAPI:
             return math.pi / 2 if extent[0] >= extent[1] else 0.0
         return self.world.body_yaw(obj_name)
 
-    def _grasp_yaw(self, obj_name: str, box: np.ndarray, target: np.ndarray) -> float:
-        """The object's yaw, or a quarter turn of it for a square or round object when the open
-        fingers would land on fewer neighbours that way (a piece in a narrow tray, a cube by a wall)."""
+    def _grasp_yaws(self, obj_name: str, box: np.ndarray, target: np.ndarray) -> tuple[float, ...]:
+        """The yaws that grasp the object alike, best first.
+
+        First its yaw, or a quarter turn of it for a square or round object when the open fingers
+        would land on fewer neighbours that way (a piece in a narrow tray, a cube by a wall); then
+        the other equivalent turns that land on no more neighbours. A round object's own yaw is
+        whatever it rolled to: near the base the arm may come straight down onto it only at another.
+        """
+        kind = self.world.scene_object(obj_name).kind
         yaw = self._object_yaw(obj_name, box)
-        if self.world.scene_object(obj_name).kind not in SYMMETRIC_KINDS:
-            return yaw
-        candidates = (yaw, yaw + math.pi / 2)
-        hits = [finger_hits(self.world, obj_name, target, candidate) for candidate in candidates]
-        return candidates[int(np.argmin(hits))]
+        round_ = kind is ObjectKind.CYLINDER or (kind is ObjectKind.FRUIT and obj_name in ROUND_FRUITS)
+        if not round_ and kind not in SYMMETRIC_KINDS:
+            return (yaw,)
+        quarter = (yaw, yaw + math.pi / 2) if kind in SYMMETRIC_KINDS else (yaw,)
+        alike = [*quarter]
+        if round_:
+            alike += [*SPOT_YAWS, *(yaw + turn for turn in ROUND_TURNS)]
+        hits = [finger_hits(self.world, obj_name, target, candidate) for candidate in alike]
+        best = min(range(len(quarter)), key=lambda k: hits[k])
+        others = sorted((k for k in range(len(alike)) if k != best and hits[k] <= hits[best]), key=lambda k: hits[k])
+        return tuple(alike[k] for k in (best, *others))
 
     def _check_above_table(self, goal: np.ndarray) -> None:
         if goal[2] < FLOOR_TOP - 0.005:
@@ -301,8 +322,12 @@ class PrimitiveAPI:
                 f"goal {np.round(goal, 3).tolist()} is below the table top (z = {FLOOR_TOP}); choose a higher z"
             )
 
-    def _move_to(self, target: np.ndarray, pointing_to: str, clearance: float, angle: float) -> None:
-        """Rise, travel and descend to the target, trying the equivalent tool yaws in turn."""
+    def _move_to(self, target: np.ndarray, pointing_to: str, clearance: float, angles: Sequence[float]) -> None:
+        """Rise, travel and descend to the target, trying the equivalent tool yaws in turn.
+
+        `angles` are the yaws the caller takes as alike, best first; a yaw whose path is straight
+        all the way wins over a better one whose path is not.
+        """
         self._check_above_table(target)
         start_pos, start_rot = self.world.chain.fk(self.world.arm_target)
         old_dir, new_dir = approach_direction(self._pointing), approach_direction(pointing_to)
@@ -314,10 +339,13 @@ class PrimitiveAPI:
         current_yaw = tool_yaw(start_rot, pointing_to)
         if self.embodiment is Embodiment.GRIPPER:
             # Two-finger symmetry: yaw and yaw + pi grasp alike; take the one nearer the wrist first.
-            yaws = sorted((angle, angle + math.pi), key=lambda y: _angle_gap(y, current_yaw))
+            yaws = [
+                yaw for angle in angles
+                for yaw in sorted((angle, angle + math.pi), key=lambda y: _angle_gap(y, current_yaw))
+            ]
         else:
             # The round cup looks the same at any yaw: the requested one first, then quarter turns.
-            yaws = [angle + t for t in (0.0, math.pi, math.pi / 2, -math.pi / 2)]
+            yaws = [angles[0] + t for t in (0.0, math.pi, math.pi / 2, -math.pi / 2)]
         first_error: MotionError | None = None
         fallback: list[Segment] | None = None
         for yaw in yaws:
@@ -333,7 +361,8 @@ class PrimitiveAPI:
                 if rise > 0.0:
                     poses.append((start_pos - old_dir * rise, start_rot))
             if clearance > 0.0:
-                drop = self._reachable_clearance(target, new_dir, rotation, clearance)
+                # Planned from wherever the travel ends, not from the arm's pose now.
+                drop = self._reachable_clearance(target, new_dir, rotation, clearance, fixed_seeds=True)
                 if drop > 0.0:
                     poses.append((target - new_dir * drop, rotation))
             poses.append((target, rotation))
@@ -344,8 +373,11 @@ class PrimitiveAPI:
                 continue
             if not all(segment.straight for segment in segments):
                 # A yaw whose path is straight all the way is preferred: a direct joint move swings
-                # the hand in a curve that can knock over what stands near the target.
-                fallback = fallback or segments
+                # the hand in a curve that can knock over what stands near the target. Failing
+                # that, one whose last leg, onto the target, is straight: a curve high in the air
+                # touches nothing.
+                if fallback is None or (segments[-1].straight and not fallback[-1].straight):
+                    fallback = segments
                 continue
             self._execute_move(segments, pointing_to)
             return
@@ -361,10 +393,19 @@ class PrimitiveAPI:
         self._moved = True
 
     def _reachable_clearance(
-        self, point: np.ndarray, direction: np.ndarray, rotation: np.ndarray, wanted: float
+        self,
+        point: np.ndarray,
+        direction: np.ndarray,
+        rotation: np.ndarray,
+        wanted: float,
+        *,
+        fixed_seeds: bool = False,
     ) -> float:
         """The largest share of the lift clearance the arm reaches above `point` (high targets get less)."""
-        shares = (share for share in CLEARANCE_SHARES if self._reaches(point - direction * wanted * share, rotation))
+        shares = (
+            share for share in CLEARANCE_SHARES
+            if self._reaches(point - direction * wanted * share, rotation, fixed_seeds=fixed_seeds)
+        )
         return wanted * next(shares, 0.0)
 
     def _close(self) -> None:

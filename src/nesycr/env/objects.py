@@ -275,16 +275,20 @@ def chess_piece(colour: str, figure: str) -> Link:
     return Link(f"{colour}_{figure}", ObjectKind.PIECE, parts, colour=colour)
 
 
+FRUIT_SHAPES: Mapping[str, Part] = {
+    "apple": Part("sphere", (0.033,), rgba=FRUIT_COLOURS["apple"]),
+    "orange": Part("sphere", (0.036,), rgba=FRUIT_COLOURS["orange"]),
+    "lemon": Part("ellipsoid", (0.036, 0.027, 0.027), rgba=FRUIT_COLOURS["lemon"]),
+}
+"""Apple and orange are spheres, the lemon an ellipsoid lying along x; origin at the centre."""
+ROUND_FRUITS = frozenset(name for name, part in FRUIT_SHAPES.items() if part.shape == "sphere")
+"""Fruits that look the same from above at any yaw, whatever they rolled to."""
+
+
 def fruit(name: str) -> Link:
-    """Apple and orange are spheres, the lemon an ellipsoid lying along x; origin at the centre."""
-    shapes = {
-        "apple": Part("sphere", (0.033,), rgba=FRUIT_COLOURS["apple"]),
-        "orange": Part("sphere", (0.036,), rgba=FRUIT_COLOURS["orange"]),
-        "lemon": Part("ellipsoid", (0.036, 0.027, 0.027), rgba=FRUIT_COLOURS["lemon"]),
-    }
-    if name not in shapes:
-        raise EnvError(f"unknown fruit {name!r}: use one of {sorted(shapes)}")
-    return Link(name, ObjectKind.FRUIT, (shapes[name],), density=400.0)
+    if name not in FRUIT_SHAPES:
+        raise EnvError(f"unknown fruit {name!r}: use one of {sorted(FRUIT_SHAPES)}")
+    return Link(name, ObjectKind.FRUIT, (FRUIT_SHAPES[name],), density=400.0)
 
 
 HINGE_BODY_SIZE: Vec3 = (0.15, 0.16, 0.08)
