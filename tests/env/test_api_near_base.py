@@ -82,3 +82,16 @@ def test_a_round_object_may_be_taken_at_the_yaws_a_free_spot_is_checked_for(api:
 def test_a_handle_is_taken_only_along_its_bar(api: PrimitiveAPI) -> None:
     box = np.array(api.get_obj_bbox("hinge_handle"))
     assert len(api._grasp_yaws("hinge_handle", box, box.mean(axis=0))) == 1
+
+
+def test_the_point_a_move_comes_down_from_is_one_the_arm_reaches_wherever_its_travel_ends(api: PrimitiveAPI) -> None:
+    # The arm's joints when grid 314159's comb_high 1005 (seed 0) set an orange down 23 cm from the
+    # base: from them the IK reached a point 6 cm over the spot, from the end of the travel it did
+    # not, and the move raised "out of reach" for a spot the free-spot search had found reachable.
+    joints = [-0.36733686094880985, 0.5127367411905177, 0.7500679442707218, -1.751927772698764,
+              -0.3990025333924253, 2.105990824584328, -1.9350743716591836]
+    api.move_to_position([0.45, 0.0, 0.7])
+    api.world.set_arm_target(joints)
+    api.world.step(1500)
+    api.move_to_position([0.2324, 0.0156, 0.541])
+    assert np.linalg.norm(api.world.tool_pose()[0] - [0.2324, 0.0156, 0.541]) < 0.005
