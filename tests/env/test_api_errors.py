@@ -152,10 +152,10 @@ def test_empty_floor_spot_is_one_the_robot_can_set_the_object_down_on() -> None:
     failed to reach it by 4 mm (stress grid 40961, obst_high 1006)."""
     api = _api(Embodiment.GRIPPER, cube_xy=(0.18, 0.1))
     here = api.get_obj_pos("red_cube")
-    assert not api._reaches_down(np.array(here[:2]), here[2])
+    assert not api._reaches_down(np.array(here[:2]), here[2], fixed_seeds=True)
     spot = api.get_empty_floor_xy("red_cube")
     assert spot != pytest.approx(here[:2])
-    assert api._reaches_down(np.array(spot), here[2])
+    assert api._reaches_down(np.array(spot), here[2], fixed_seeds=True)
     api.move_to_position([spot[0], spot[1], here[2]])
 
 
@@ -167,7 +167,7 @@ def test_a_free_spot_must_be_reachable_up_to_2_cm_above_the_table() -> None:
     for yaw in (0.0, math.pi / 2):
         assert api._reaches(np.array([*spot, resting]), tool_rotation("down", yaw))
     assert not api._reaches(np.array([*spot, resting + 0.005]), tool_rotation("down", 0.0))
-    assert not api._reaches_down(spot, resting)
+    assert not api._reaches_down(spot, resting, fixed_seeds=False)
 
 
 @pytest.mark.parametrize(("embodiment", "share"), [(Embodiment.GRIPPER, 0.5), (Embodiment.SUCTION, 1.0)])
@@ -178,7 +178,22 @@ def test_a_free_spot_is_reached_where_the_tool_holds_the_object(
     base that the cup reached at the apple's middle but not at its top, where it set it down."""
     api = _api(embodiment, cube_xy=(0.3, 0.0))
     asked: list[float] = []
-    monkeypatch.setattr(api, "_reaches_down", lambda xy, z: asked.append(z) or True)
+    monkeypatch.setattr(api, "_reaches_down", lambda xy, z, fixed_seeds: asked.append(z) or True)
     api.get_empty_floor_xy("red_cube")
     box = api.get_obj_bbox("red_cube")
     assert asked and asked == pytest.approx([0.5 + share * (box[1][2] - box[0][2])] * len(asked))
+
+
+def test_a_table_too_crowded_for_a_spot_reached_from_anywhere_gives_one_reached_from_here(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """Fresh grid 577215's comb_high 1014: near the base no free spot passed the fixed-seed reach
+    check, and setting the orange aside raised; one reached from where the arm is does."""
+    api = _api(Embodiment.GRIPPER)
+    asked: list[bool] = []
+    monkeypatch.setattr(api, "_reaches_down", lambda xy, z, fixed_seeds: asked.append(fixed_seeds) or not fixed_seeds)
+    api.get_empty_floor_xy("red_cube")
+    assert True in asked and asked[-1] is False
+    monkeypatch.setattr(api, "_reaches_down", lambda xy, z, fixed_seeds: False)
+    with pytest.raises(NoFreeSpaceError):
+        api.get_empty_floor_xy("red_cube")

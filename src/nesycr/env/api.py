@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -23,7 +24,7 @@ from nesycr.env.interfaces import MotionTiming, ObjectKind, RobotWorld, Segment
 from nesycr.env.objects import ROUND_FRUITS
 from nesycr.env.robot.kinematics import approach_direction, check_pointing, tool_rotation, tool_yaw
 from nesycr.env.rules import FLOOR_TOP
-from nesycr.errors import EmbodimentError, InvalidArgumentError, MotionError
+from nesycr.errors import EmbodimentError, InvalidArgumentError, MotionError, NoFreeSpaceError
 
 CLOSE_TIME = 0.3
 OPEN_TIME = 0.3
@@ -117,7 +118,12 @@ class PrimitiveAPI:
         # Where the tool is while the object rests on the table: the fingers at its middle, the cup
         # on its top. Near the base a spot reached at the middle can be out of reach at the top.
         tool_z = FLOOR_TOP + (height if self.embodiment is Embodiment.SUCTION else height / 2.0)
-        return empty_floor_xy(self.world, obj_name, box, lambda xy: self._reaches_down(xy, tool_z))
+        # A spot the arm reaches from anywhere, for it may come back to take the object again;
+        # on a table too crowded for one, a spot it reaches from where it is now.
+        try:
+            return empty_floor_xy(self.world, obj_name, box, partial(self._reaches_down, z=tool_z, fixed_seeds=True))
+        except NoFreeSpaceError:
+            return empty_floor_xy(self.world, obj_name, box, partial(self._reaches_down, z=tool_z, fixed_seeds=False))
 
     def get_obj_bbox(self, obj_name: str) -> list[list[float]]:
         return [[float(v) for v in row] for row in self._box(obj_name)]
@@ -250,12 +256,12 @@ class PrimitiveAPI:
         if self.keyframe_hook is not None:
             self.keyframe_hook(ActionCall(name, tuple(arguments.items())))
 
-    def _reaches_down(self, xy: np.ndarray, z: float) -> bool:
+    def _reaches_down(self, xy: np.ndarray, z: float, *, fixed_seeds: bool) -> bool:
         """Whether the tool reaches (x, y, z) pointing down, also `SPOT_MARGIN` nearer to the base and
         farther from it and `SPOT_LIFTS` higher, as `_move_to` would try: the fingers at both
         `SPOT_YAWS` (an object is set down turned as it was taken, a round one may be taken again at
-        them), each or its half turn; the round cup at any quarter turn. Reach is judged from the
-        IK's fixed seeds: the arm may come back to the spot from anywhere."""
+        them), each or its half turn; the round cup at any quarter turn. With `fixed_seeds`, reach
+        is judged from the IK's fixed seeds: so the arm reaches the spot from anywhere."""
         away = np.asarray(xy, dtype=float) - np.asarray(self.world.chain.base_pos[:2])
         unit = away / max(float(np.linalg.norm(away)), 1e-9)
         if self.embodiment is Embodiment.GRIPPER:
@@ -266,7 +272,7 @@ class PrimitiveAPI:
             for lift in SPOT_LIFTS:
                 point = np.array([*(xy + shift * unit), z + lift])
                 reached = (
-                    any(self._reaches(point, tool_rotation("down", yaw), fixed_seeds=True) for yaw in choice)
+                    any(self._reaches(point, tool_rotation("down", yaw), fixed_seeds=fixed_seeds) for yaw in choice)
                     for choice in needed
                 )
                 if not all(reached):
