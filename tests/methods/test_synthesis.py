@@ -85,9 +85,7 @@ def test_the_offline_writer_answers_with_a_program_the_sandbox_accepts() -> None
     assert program.reasoner == "offline"
     allowed = {p.name for p in primitives_for(Embodiment.SUCTION)}
     checked = check_program(program.source, allowed)
-    # The approach's helper reads the scene and may first bring the tool over a cube set high.
-    reads = {"get_obj_bbox", "get_obj_names"}
-    assert checked.called_api == {"move_gripper_to", "activate_vacuum", "move_to_position", *reads}
+    assert checked.called_api == {"move_gripper_to", "activate_vacuum"}
     assert program.source.index("move_gripper_to") < program.source.index("activate_vacuum()")
 
 

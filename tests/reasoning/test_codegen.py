@@ -485,23 +485,6 @@ def test_a_lift_the_wrist_cannot_make_in_full_is_made_as_high_as_it_goes() -> No
     assert failing.status.value != "completed" and "out of the gripper robot's reach" in failing.message
 
 
-@BOTH
-def test_an_object_waiting_on_the_cabinet_top_is_reached_from_over_it(embodiment: Embodiment) -> None:
-    """From low on the board, the move's usual 12 cm rise and travel climbed on a slope through the
-    cylinders on the cabinet top and threw one off the table (stress grid 112358, affo_high 1009)."""
-    o = Ops(embodiment)
-    boxes = {**CABINET, "cyl": [[0.60, 0.20, 0.78], [0.64, 0.24, 0.85]]}
-    boxes["cube"] = [[0.3, -0.1, 0.5], [0.33, -0.07, 0.53]]
-    calls = run((o.approach("cyl"), o.grasp("cyl"), o.approach("cube")), embodiment, boxes)
-    assert call_names(calls)[:3] == ["move_to_position", "move_gripper_to", TAKE[embodiment]]
-    (over,) = calls[0][1]
-    assert over == pytest.approx([0.62, 0.22, 0.85 + 0.09]), "9 cm over its top"
-    assert calls[0][2]["lift_clearance"] == pytest.approx(0.85 + 0.09 - 0.5), "risen from the table's top first"
-    assert calls[1][1] == ("cyl",)
-    # A cube on the table is reached with the move's own rise, as before.
-    assert [name for name, args, _ in calls[3:] if "cube" in args or name == "move_to_position"] == ["move_gripper_to"]
-
-
 def test_every_helper_is_defined_after_the_helpers_it_calls() -> None:
     order = list(HELPERS)
     for name, calls in HELPERS.items():

@@ -232,7 +232,7 @@ class _Writer:
             if read.relates(relations, near):
                 goal = read.goal_of(op, near, relations, allow_over=False)
                 if not self.tool.placed:
-                    step.lines += self._approach(index, near, pushing=True)
+                    step.lines.append(self._approach(index, near, pushing=True))
                 step.lines.append(self._push_line(near, goal))
                 return "push"
             return None
@@ -288,15 +288,7 @@ class _Writer:
 
     # -- motions -----------------------------------------------------------------------
 
-    def _approach(self, index: int, obj: str, *, pushing: bool = False) -> list[str]:
-        """The tool to `obj`; to an object set high (on the cabinet top, say), from over it.
-
-        The API's move rises 12 cm where the tool is and travels to 12 cm over the target: from
-        low on the board, to a cylinder waiting on the cabinet top, that travel climbed on a
-        slope through the other cylinders and threw one off the table (stress grid 112358,
-        affo_high 1009). So the tool first rises from the table's top to 9 cm over such an
-        object, travels there, and comes straight down, as the expert does.
-        """
+    def _approach(self, index: int, obj: str, *, pushing: bool = False) -> str:
         self.tool.near, self.tool.placed = obj, True
         if obj in self.handles or self.embodiment is Embodiment.SUCTION:
             depth = "0.0"
@@ -304,11 +296,7 @@ class _Writer:
             depth = f'get_obj_size("{obj}")[2] / {SWEEP_DEPTH_DIVISOR}'
         else:
             depth = f'get_obj_size("{obj}")[2] / 2'
-        approach = f'move_gripper_to("{obj}", depth={depth})'
-        if obj in self.handles:
-            return [approach]
-        self.used.add("come_over")
-        return [f'come_over("{obj}")', approach]
+        return f'move_gripper_to("{obj}", depth={depth})'
 
     def _opened_next(self, index: int, handle: str) -> str | None:
         """The part the next operator opens with `handle`, when it is a handle: taken from the front."""
@@ -331,14 +319,14 @@ class _Writer:
         """
         part = self._moved_next(grasped_at, obj, "Closed")
         if part is None:
-            return self._approach(index, obj)
+            return [self._approach(index, obj)]
         self.used.update(("is_lid", "handle_top", "rise"))
         self.tool.fronted = part
         return [
             f'stand = [handle_top("{obj}"), "down"]',
             f'if not is_lid("{part}"):',
             *self._over_stand(obj, part),
-            *self._approach(index, obj),
+            self._approach(index, obj),
         ]
 
     def _over_stand(self, handle: str, part: str) -> list[str]:

@@ -295,23 +295,6 @@ def climb(part):
     the cabinet top above what waits there, as the expert does, not on a slope through it."""
     return safe_height(part) - table_top()
 ''',
-    "come_over": '''
-def come_over(obj):
-    """Bring the tool over an object set higher than the move's usual 12 cm rise clears from the
-    table (on the cabinet top, say), rising from the table's top first: 9 cm over its top, or as
-    high as the arm reaches there; where even 3 cm is out of reach, the usual approach does."""
-    low, high = get_obj_bbox(obj)
-    base = table_top()
-    if high[2] <= base + 0.12:
-        return
-    for above in [0.09, 0.06, 0.03]:
-        try:
-            move_to_position([(low[0] + high[0]) / 2, (low[1] + high[1]) / 2, high[2] + above],
-                             lift_clearance=high[2] + above - base)
-            return
-        except MotionError:
-            pass
-''',
     "slide_travel": '''
 def slide_travel(drawer, handle):
     """0.85 of the drawer's depth along the line from its centre to its handle."""
@@ -344,7 +327,6 @@ HELPERS: Mapping[str, tuple[str, ...]] = MappingProxyType(
         "safe_height": ("is_table",),
         "table_top": ("is_table",),
         "climb": ("safe_height", "table_top"),
-        "come_over": ("table_top",),
         "slide_travel": ("main_axis",),
     }
 )
