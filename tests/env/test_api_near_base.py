@@ -75,13 +75,13 @@ def test_a_round_fruit_near_the_base_is_approached_straight_and_not_pushed(
 @pytest.mark.parametrize("name", ["apple", "green_cylinder"])
 def test_a_round_object_may_be_taken_at_the_yaws_a_free_spot_is_checked_for(api: PrimitiveAPI, name: str) -> None:
     box = np.array(api.get_obj_bbox(name))
-    yaws = api._grasp_yaws(name, box, box.mean(axis=0))
+    yaws = tuple(api._grasp_yaws(name, box, box.mean(axis=0)))
     assert all(any(abs(math.remainder(yaw - spot, math.pi)) < 1e-9 for yaw in yaws) for spot in SPOT_YAWS)
 
 
 def test_a_handle_is_taken_only_along_its_bar(api: PrimitiveAPI) -> None:
     box = np.array(api.get_obj_bbox("hinge_handle"))
-    assert len(api._grasp_yaws("hinge_handle", box, box.mean(axis=0))) == 1
+    assert len(tuple(api._grasp_yaws("hinge_handle", box, box.mean(axis=0)))) == 1
 
 
 def test_the_point_a_move_comes_down_from_is_one_the_arm_reaches_wherever_its_travel_ends(api: PrimitiveAPI) -> None:

@@ -10,7 +10,7 @@ scene, `InvalidArgumentError` for a bad argument. Nothing is a silent no-op.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from functools import partial
 from typing import Any
@@ -300,27 +300,31 @@ class PrimitiveAPI:
             return math.pi / 2 if extent[0] >= extent[1] else 0.0
         return self.world.body_yaw(obj_name)
 
-    def _grasp_yaws(self, obj_name: str, box: np.ndarray, target: np.ndarray) -> tuple[float, ...]:
+    def _grasp_yaws(self, obj_name: str, box: np.ndarray, target: np.ndarray) -> Iterator[float]:
         """The yaws that grasp the object alike, best first.
 
         First its yaw, or a quarter turn of it for a square or round object when the open fingers
         would land on fewer neighbours that way (a piece in a narrow tray, a cube by a wall); then
         the other equivalent turns that land on no more neighbours. A round object's own yaw is
         whatever it rolled to: near the base the arm may come straight down onto it only at another.
+        Lazy: the others' finger checks run only when `_move_to` finds no straight path at the best.
         """
         kind = self.world.scene_object(obj_name).kind
         yaw = self._object_yaw(obj_name, box)
         round_ = kind is ObjectKind.CYLINDER or (kind is ObjectKind.FRUIT and obj_name in ROUND_FRUITS)
         if not round_ and kind not in SYMMETRIC_KINDS:
-            return (yaw,)
+            yield yaw
+            return
         quarter = (yaw, yaw + math.pi / 2) if kind in SYMMETRIC_KINDS else (yaw,)
-        alike = [*quarter]
+        quarter_hits = [finger_hits(self.world, obj_name, target, candidate) for candidate in quarter]
+        best = min(range(len(quarter)), key=lambda k: quarter_hits[k])
+        yield quarter[best]
+        rest = [candidate for k, candidate in enumerate(quarter) if k != best]
         if round_:
-            alike += [*SPOT_YAWS, *(yaw + turn for turn in ROUND_TURNS)]
-        hits = [finger_hits(self.world, obj_name, target, candidate) for candidate in alike]
-        best = min(range(len(quarter)), key=lambda k: hits[k])
-        others = sorted((k for k in range(len(alike)) if k != best and hits[k] <= hits[best]), key=lambda k: hits[k])
-        return tuple(alike[k] for k in (best, *others))
+            rest += [*SPOT_YAWS, *(yaw + turn for turn in ROUND_TURNS)]
+        hits = [finger_hits(self.world, obj_name, target, candidate) for candidate in rest]
+        no_more = [k for k in range(len(rest)) if hits[k] <= quarter_hits[best]]
+        yield from (rest[k] for k in sorted(no_more, key=lambda k: hits[k]))
 
     def _check_above_table(self, goal: np.ndarray) -> None:
         if goal[2] < FLOOR_TOP - 0.005:
@@ -328,7 +332,7 @@ class PrimitiveAPI:
                 f"goal {np.round(goal, 3).tolist()} is below the table top (z = {FLOOR_TOP}); choose a higher z"
             )
 
-    def _move_to(self, target: np.ndarray, pointing_to: str, clearance: float, angles: Sequence[float]) -> None:
+    def _move_to(self, target: np.ndarray, pointing_to: str, clearance: float, angles: Iterable[float]) -> None:
         """Rise, travel and descend to the target, trying the equivalent tool yaws in turn.
 
         `angles` are the yaws the caller takes as alike, best first; a yaw whose path is straight
@@ -345,13 +349,14 @@ class PrimitiveAPI:
         current_yaw = tool_yaw(start_rot, pointing_to)
         if self.embodiment is Embodiment.GRIPPER:
             # Two-finger symmetry: yaw and yaw + pi grasp alike; take the one nearer the wrist first.
-            yaws = [
+            yaws: Iterable[float] = (
                 yaw for angle in angles
                 for yaw in sorted((angle, angle + math.pi), key=lambda y: _angle_gap(y, current_yaw))
-            ]
+            )
         else:
             # The round cup looks the same at any yaw: the requested one first, then quarter turns.
-            yaws = [angles[0] + t for t in (0.0, math.pi, math.pi / 2, -math.pi / 2)]
+            first = next(iter(angles))
+            yaws = [first + t for t in (0.0, math.pi, math.pi / 2, -math.pi / 2)]
         first_error: MotionError | None = None
         fallback: list[Segment] | None = None
         for yaw in yaws:
